@@ -15,7 +15,7 @@ from ._version import __version__
 # Every name loads on first use: ``masst --help`` and ``masst validate`` import only
 # what they run (numba, scipy.signal and the index tables cost seconds together).
 _NAMES = {
-    "couple": "assembly", "interconnect": "assembly", "Assembly": "assembly.model",
+    "couple": "core.couple", "interconnect": "core.interconnect", "Assembly": "assembly.model",
     "System": "core", "Structure": "core",
     "assemblies_dir": "data_paths", "components_dir": "data_paths",
     "GVIResult": "indices", "GVIWeights": "indices", "gvi": "indices",

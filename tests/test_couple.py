@@ -5,7 +5,7 @@ import pytest
 import scipy.linalg
 
 from masst import Structure, couple
-from masst.assembly import coupling_basis
+from masst.core.couple import coupling_basis
 from masst.errors import (
     ConnectionSpecError,
     DuplicateNameError,

@@ -34,8 +34,6 @@ ROOT = Path(__file__).resolve().parents[1] / "masst"
 
 #: Package-level arrows against the data flow that are still there: (from, to) -> why.
 KNOWN_BACK_ARROWS = {
-    ("masst.parts", "masst.assembly"): "the actuator and the pilot kit are built by coupling "
-                                       "their own parts with masst.assembly.couple/interconnect",
     ("masst.parts", "masst.io"): "the reference airframe reads its shipped modal table, the pilot "
                                  "tables go through the YAML cache, the rotor importer writes "
                                  "atomically (masst.io's file primitives)",

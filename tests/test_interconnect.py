@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from masst import Structure, System, interconnect
-from masst.assembly import append, feedback, series
+from masst.core.interconnect import append, feedback, series
 from masst.errors import (
     AlgebraicLoopError,
     ConnectionSpecError,
@@ -182,7 +182,7 @@ def test_series_and_feedback_identities(pair):
 def test_feedthrough_chain_without_loop_is_solved_by_products():
     """Pass-through blocks in series (no algebraic loop): (I - D E)^-1 by its finite
     Neumann series, equal to the LU solution and independent of the BLAS threads."""
-    from masst.assembly.interconnect import _feedforward_inverse
+    from masst.core.interconnect import _feedforward_inverse
 
     a = System([[-2.0]], [[1.0]], [[3.0]], [[0.5]], inputs=["u"], outputs=["y"], name="a")
     b = System.gain([[2.0]], inputs=["u"], outputs=["y"], name="b")

@@ -6,7 +6,7 @@ import pytest
 
 import masst.library
 from masst import System
-from masst.assembly import append
+from masst.core.interconnect import append
 from masst.errors import DimensionError, ValidationError
 from masst.parts.rotor import heave_coning_system
 from masst.stability import (

@@ -5,7 +5,7 @@ import pytest
 from matplotlib.figure import Figure
 
 from masst import System
-from masst.assembly import append
+from masst.core.interconnect import append
 from masst.errors import ValidationError
 from masst.stability import (
     eigenloci,

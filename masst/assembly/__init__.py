@@ -1,13 +1,9 @@
-"""The assembly: mechanical coupling (:func:`couple`), signal interconnection
-(:func:`interconnect`) and the domain model of an assembly file
-(:class:`masst.assembly.model.Assembly`, made by :func:`masst.load_assembly`).
-No file I/O here.
+"""The assembly as a domain model: :class:`masst.assembly.model.Assembly` (what an
+assembly file says, checked, made by :func:`masst.load_assembly`) and its
+:meth:`~masst.assembly.model.Assembly.build`, with
+:class:`masst.assembly.prepared.PreparedAssembly` for repeated builds. No file I/O here.
 
-The model is not imported here: the parts it builds use the coupling functions.
+The coupling and interconnection it builds with are the primitives of
+:mod:`masst.core.couple` and :mod:`masst.core.interconnect`, below the component
+models that use them too.
 """
-
-from .couple import couple, coupling_basis
-from .interconnect import InterconnectReport, append, feedback, interconnect, series
-
-__all__ = ["couple", "coupling_basis", "interconnect", "append", "series", "feedback",
-           "InterconnectReport"]

@@ -6,8 +6,8 @@ outputs, the parameters (SI defaults, units, ranges) and the configured
 analyses. :meth:`Assembly.build` builds every component (the types of
 :mod:`masst.parts.component_types`, library blocks, saved models,
 sub-assemblies, inline blocks), couples the mechanical ones with
-:func:`~masst.assembly.couple` into one block and connects it to the others
-with :func:`~masst.assembly.interconnect`. In connections a mechanical signal
+:func:`~masst.core.couple.couple` into one block and connects it to the others
+with :func:`~masst.core.interconnect.interconnect`. In connections a mechanical signal
 is written ``component.node.dof:acc`` (``:disp``, ``:vel``, ``:force``) as if
 the component stood alone.
 
@@ -28,6 +28,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..core.blas import single_blas_thread
+from ..core.couple import couple
+from ..core.interconnect import interconnect, jsonable_metadata
 from ..core.structure import Structure
 from ..core.system import System, owned_metadata
 from ..errors import (
@@ -43,8 +45,6 @@ from ..io import units as _units
 from ..io.units import number_and_unit
 from ..io.yaml_source import Located, SpecError
 from ..parts.component_types import PILOT_KIT, get_type
-from .couple import couple
-from .interconnect import interconnect, jsonable_metadata
 
 if TYPE_CHECKING:
     from ..analyses.registry import AnalysisSpec

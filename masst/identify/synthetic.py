@@ -38,7 +38,7 @@ import math
 import numpy as np
 import scipy.signal
 
-from ..assembly.interconnect import interconnect
+from ..core.interconnect import interconnect
 from ..core.system import System
 from ..errors import ValidationError
 from ..io.timeseries import TimeSeries

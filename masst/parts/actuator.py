@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..assembly.interconnect import interconnect
+from ..core.interconnect import interconnect
 from ..core.system import System
 from ..errors import ValidationError
 

@@ -296,7 +296,7 @@ def generalized_nyquist(loop: System, *, rtol: float = 1e-9,
     first loop stabilizes (one encirclement), the second loop stable:
 
     >>> from masst import System
-    >>> from masst.assembly import append
+    >>> from masst.core.interconnect import append
     >>> from masst.stability import generalized_nyquist
     >>> a = System([[1.0]], [[1.0]], [[2.0]], [[0.0]], inputs=["u"], outputs=["y"], name="a")
     >>> b = System.from_zpk([], [-1.0] * 3, 4.0, inputs=["u"], outputs=["y"], name="b")

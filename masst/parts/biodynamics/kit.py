@@ -35,8 +35,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 
-from ...assembly.couple import couple
-from ...assembly.interconnect import interconnect
+from ...core.couple import couple
+from ...core.interconnect import interconnect
 from ...core.structure import Structure
 from ...core.system import System
 from ...errors import DuplicateNameError, UnitError, ValidationError, unknown_name

@@ -33,8 +33,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..core.structure import Structure
-from ..core.system import System, owned_metadata
 from ..errors import (
     AlgebraicLoopError,
     ConnectionSpecError,
@@ -44,6 +42,8 @@ from ..errors import (
     unknown_name,
 )
 from ._blocks import block_diag
+from .structure import Structure
+from .system import System, owned_metadata
 
 __all__ = ["interconnect", "append", "series", "feedback", "InterconnectReport"]
 
@@ -511,7 +511,7 @@ def append(*systems: System, name: str = "append") -> System:
     Examples
     --------
     >>> from masst import System
-    >>> from masst.assembly import append
+    >>> from masst.core.interconnect import append
     >>> a = System.gain(1.0, inputs=["u"], outputs=["y"], name="a")
     >>> b = System.gain(2.0, inputs=["u"], outputs=["y"], name="b")
     >>> append(a, b).inputs

@@ -26,9 +26,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..core.structure import Structure, split_dof
 from ..errors import ConnectionSpecError, DuplicateNameError, ValidationError, unknown_name
 from ._blocks import block_diag
+from .structure import Structure, split_dof
 
 __all__ = ["couple"]
 
