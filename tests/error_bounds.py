@@ -23,21 +23,25 @@ def transfer_bound(A, B, C, s, D=None) -> np.ndarray:
 
     The solve returns ``X`` exact for ``s I - A + E`` with
     ``|E| <= c n eps (|A| + |s|)`` (Schur, Hessenberg, LU with partial pivoting), so
-    ``|dX| <= |M^-1| |E| |X|`` and ``|dG| <= |C| |dX| + n eps |C| |X|`` (the product),
-    plus ``eps (|D| + |G|)`` for adding ``D``. Returns one bound per point (2-norms over
-    the whole ``p x m`` block), shape (len(s),).
+    ``dX = -M^-1 E X`` and ``|C dX| <= |C M^-1| |E| |X|``; the product ``C X`` adds
+    ``n eps |C| |X|`` and adding ``D`` adds ``eps (|D| + |G|)``. (``|C M^-1| |X|`` rather
+    than ``|C| |M^-1|^2 |B|``: the bound does not grow with a poor scaling of the states.)
+    Returns one bound per point (2-norms over the whole ``p x m`` block), shape (len(s),).
     """
     A, B, C = (np.asarray(x, dtype=float) for x in (A, B, C))
     n = A.shape[0]
-    norm_a, norm_b, norm_c = (np.linalg.norm(x, 2) for x in (A, B, C))
+    norm_a, norm_c = (np.linalg.norm(x, 2) for x in (A, C))
     norm_d = 0.0 if D is None else np.linalg.norm(np.asarray(D, dtype=float), 2)
     out = []
     for x in np.atleast_1d(s):
         M = x * np.eye(n) - A
-        minv = np.linalg.norm(np.linalg.inv(M), 2)
+        X = np.linalg.solve(M, B)
+        CM = np.linalg.solve(M.T, C.T).T
+        norm_x = np.linalg.norm(X, 2)
         e = C_LAPACK * n * EPS * (norm_a + abs(x))
-        g = norm_c * minv * norm_b
-        out.append(g * (minv * e + n * EPS) + EPS * (norm_d + g))
+        g = np.linalg.norm(C @ X, 2)
+        out.append(np.linalg.norm(CM, 2) * e * norm_x + n * EPS * norm_c * norm_x
+                   + EPS * (norm_d + g))
     return np.array(out)
 
 
@@ -93,3 +97,101 @@ def eigenvalues_and_bounds(A) -> tuple[np.ndarray, np.ndarray]:
     W = np.linalg.inv(V)
     kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
     return lam, kappa * C_LAPACK * A.shape[0] * EPS * float(np.linalg.norm(A, 2))
+
+
+def transfer_and_derivative(A, B, C, s, D=None) -> tuple[complex, complex]:
+    """``G(s) = C (sI - A)^-1 B + D`` and ``dG/ds = -C (sI - A)^-2 B`` of a SISO system."""
+    A, B, C = (np.asarray(x, dtype=float) for x in (A, B, C))
+    x = np.linalg.solve(s * np.eye(A.shape[0]) - A, B)
+    g = complex((C @ x)[0, 0]) + (0.0 if D is None else float(np.asarray(D).ravel()[0]))
+    dg = -complex((C @ np.linalg.solve(s * np.eye(A.shape[0]) - A, x))[0, 0])
+    return g, dg
+
+
+def crossing_bound(value_error: float, rate: float, xtol: float = 0.0) -> float:
+    """Bound on the error of a simple root ``w*`` of ``f(w)`` located to ``xtol``.
+
+    An evaluation of ``f`` that errs by at most ``value_error`` moves the computed sign
+    change by at most ``value_error / |f'(w*)|`` (first order); the root-finder adds its own
+    stopping tolerance ``xtol``.
+    """
+    return xtol + value_error / abs(rate)
+
+
+def polynomial_eval_bound(coeffs, x) -> float:
+    """Bound on the rounding error of Horner's rule ``p(x)`` (``np.polyval``):
+    ``gamma_2n sum_k |c_k| |x|^k`` (Higham, Accuracy and Stability of Numerical Algorithms,
+    2nd ed., SIAM 2002, eq. 5.3)."""
+    c = np.abs(np.asarray(coeffs, dtype=complex))
+    n = max(c.size - 1, 1)
+    return 2 * n * EPS * float(np.polyval(c, abs(x)))
+
+
+def polynomial_root_bound(coeffs, root, coeff_scale=None) -> float:
+    """Bound on the error of a simple root computed by ``np.roots`` (companion eigenvalues).
+
+    ``np.roots`` balances the companion matrix before its QR iteration; the balanced
+    algorithm returns the exact roots of coefficients perturbed normwise by
+    ``c n eps max_k |c_k|`` (Edelman and Murakami, "Polynomial roots from companion matrix
+    eigenvalues", Math. Comp. 64, 1995, whose worst case without balancing is
+    ``|c|^2``). Forming the coefficients (products and differences of polynomials) errs by
+    ``2 n eps coeff_scale_k`` (pass ``polymul(|a|, |b|) + ...``; default ``|c_k|``). A
+    perturbation ``dc`` moves a simple root by ``sum_k |dc_k| |r|^k / |p'(r)|``.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    scale = np.abs(c) if coeff_scale is None else np.asarray(coeff_scale, dtype=float)
+    n = c.size - 1
+    pert = C_LAPACK * n * EPS * np.abs(c).max() + 2 * n * EPS * scale
+    powers = np.abs(root) ** np.arange(n, -1, -1)
+    return float(pert @ powers) / abs(np.polyval(np.polyder(c), root))
+
+
+def margin_crossing_bounds(A, B, C, s_omega, kind: str, D=None):
+    """Bounds of a crossing that :func:`masst.stability.margins` locates at ``omega``.
+
+    ``margins`` refines each sign change of ``ln|L(jw)|`` (``kind="gain"``) or of
+    ``Im L / |L|`` (``"phase"``) by brentq with ``xtol = 1e-14 w`` and ``rtol = 4 eps``; its
+    evaluation of ``L`` is a backward-stable solve (:func:`transfer_bound`). Returns
+    ``(d_omega, d_value, rate)``: the bound on the crossing frequency, on ``L`` there, and
+    ``d ln L(jw) / dw`` (its real part the rate of ``ln|L|``, its imaginary part that of
+    ``arg L``) to carry a frequency error into a margin.
+    """
+    omega = float(s_omega)
+    g, dg = transfer_and_derivative(A, B, C, 1j * omega, D)
+    rate = 1j * dg / g
+    d_value = float(transfer_bound(A, B, C, 1j * omega, D)[0])
+    slope = rate.real if kind == "gain" else rate.imag
+    xtol = 1e-14 * omega + 4 * EPS * omega
+    return crossing_bound(d_value / abs(g), slope, xtol), d_value, rate
+
+
+def gain_margin_bound(A, B, C, omega, D=None) -> float:
+    """Bound on the gain margin ``1 / |L(j w_pc)|`` that ``margins`` reports at the phase
+    crossing ``omega`` (the value's relative error plus the frequency error times the rate
+    of ``ln|L|``), as an absolute error."""
+    d_omega, d_value, rate = margin_crossing_bounds(A, B, C, omega, "phase", D)
+    g, _ = transfer_and_derivative(A, B, C, 1j * omega, D)
+    return (d_value / abs(g) + d_omega * abs(rate)) / abs(g)
+
+
+def critical_gain_bound(A, B, C, k, D=None, root_rtol=1e-13):
+    """Bound on a critical gain ``k`` of ``k L`` (a closed-loop pole on the imaginary axis).
+
+    The closed loop ``A - k B C / (1 + k D)`` has, at the computed ``k``, the pole nearest
+    the axis among those that move with ``k``: it is known to its Wilkinson bound
+    ``kappa c n eps |A_cl|``, and it moves at ``dlam/dk = -w B C v / (1 + k D)^2`` (``w v =
+    1``), so ``k`` is determined to that bound over ``|Re dlam/dk|``, plus the root finder's
+    ``root_rtol k`` (gain_study's brentq). Returns ``(d_k, pole, d_pole)``.
+    """
+    A, B, C = (np.asarray(x, dtype=float) for x in (A, B, C))
+    d = 0.0 if D is None else float(np.asarray(D).ravel()[0])
+    A_cl = A - k * (B @ C) / (1 + k * d)
+    lam, V = np.linalg.eig(A_cl)
+    W = np.linalg.inv(V)
+    kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
+    rate = -(W @ B)[:, 0] * (C @ V)[0, :] / (1 + k * d) ** 2
+    bound = kappa * C_LAPACK * A.shape[0] * EPS * float(np.linalg.norm(A_cl, 2))
+    moving = np.abs(rate.real) > np.sqrt(EPS) * np.abs(rate).max()
+    i = np.flatnonzero(moving)[np.argmin(np.abs(lam.real[moving]))]
+    d_k = float(bound[i] / abs(rate[i].real)) + root_rtol * abs(k)
+    return d_k, complex(lam[i]), float(bound[i] + abs(rate[i]) * d_k)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, critical_gain_bound, eigenvalues_and_bounds, gain_margin_bound
 
 import masst.library
 from masst import System
@@ -35,13 +36,27 @@ def cube():
     return zpk([], [-1.0] * 3, 1.0, "cube")
 
 
+def _k_bound(loop, k, omega=None):
+    """Bound on a computed critical gain: the larger of the eigenvalue route (root finding
+    on the spectral abscissa) and the gain-margin route (``1 / |L(j w_pc)|``, its phase
+    crossing at ``omega``), with the crossing pole and its bound."""
+    d_k, pole, d_pole = critical_gain_bound(loop.A, loop.B, loop.C, k, loop.D)
+    if omega is None:
+        omega = abs(pole.imag)
+    d_k = max(d_k, gain_margin_bound(loop.A, loop.B, loop.C, omega, loop.D))
+    return d_k, pole, d_pole
+
+
 def test_critical_gain_closed_form(cube):
     cg = critical_gains(cube, (0.01, 100.0))
-    assert cg.critical_gain == pytest.approx(8.0, rel=1e-12)           # Routh: k = 8
+    d_k, _, d_pole = _k_bound(cube, 8.0, np.sqrt(3.0))
+    assert_within(cg.critical_gain, 8.0, d_k, "critical gain")      # Routh: k = 8
     (b,) = cg.boundaries
     assert b.becomes == "unstable" and cg.stable_at_low_end
-    assert b.pole == pytest.approx(1j * np.sqrt(3.0), abs=1e-10)        # (s+1)^3 + 8 at j sqrt 3
-    assert b.freq_hz == pytest.approx(np.sqrt(3.0) / (2 * np.pi), rel=1e-10)
+    # (s+1)^3 + 8 at j sqrt 3
+    assert_within(b.pole, 1j * np.sqrt(3.0), d_pole + 4 * EPS, "crossing pole")
+    assert_within(b.freq_hz, np.sqrt(3.0) / (2 * np.pi), (d_pole + 4 * EPS) / (2 * np.pi),
+                  "crossing frequency")
 
 
 @pytest.mark.parametrize("key", ["cube", "resonant", "seed001"])
@@ -58,15 +73,21 @@ def test_critical_gain_imaginary_axis_and_sides(key, cube):
     k = cg.critical_gain
     assert np.isfinite(k)
     # at the critical gain a closed-loop eigenvalue sits on the imaginary axis ...
-    cl = margins(loop).closed_loop_poles  # unit gain, only to get the scale
-    scale = max(1.0, np.abs(cl).max())
-    moving = [p for p in _poles(loop, k) if not _is_fixed(loop, p)]
-    assert min(abs(p.real) for p in moving) < 1e-9 * scale
-    # ... the loop is stable just below and unstable just above
+    # (to its eigenvalue bound plus the axis distance the gain's own error allows)
+    m = margins(loop)
+    crit = next(c for c in m.phase_crossings if c.gain_margin == m.gain_margin)
+    d_k, pole, d_pole = _k_bound(loop, k, crit.omega)
+    moving = [p for p in _poles(loop, k) if not _is_fixed(m, p)]
+    assert min(abs(p.real) for p in moving) <= d_pole
+    # ... the loop is stable just below and unstable just above (the 1e-6 offsets are far
+    # outside d_k: the check is meaningful)
+    assert d_k < 1e-6 * k
     assert margins(_scaled(loop, k * (1 - 1e-6))).stable
     assert not margins(_scaled(loop, k * (1 + 1e-6))).stable
-    # frequency-domain check: the gain margin at unit gain is the same number
-    assert k == pytest.approx(margins(loop).gain_margin, rel=1e-9)
+    # frequency-domain check: the gain margin at unit gain is the same number, within the
+    # bounds of both routes
+    assert_within(k, m.gain_margin, d_k + gain_margin_bound(loop.A, loop.B, loop.C, crit.omega,
+                                                            loop.D), "critical gain vs GM")
 
 
 def _scaled(loop, k):
@@ -79,8 +100,9 @@ def _poles(loop, k):
     return closed_loop_poles(loop, k)
 
 
-def _is_fixed(loop, p):
-    return np.any(np.abs(margins(loop).fixed_modes - p) < 1e-6)
+def _is_fixed(m, p):
+    # closed_loop_poles appends the same fixed modes (same decomposition, same bits)
+    return np.any(m.fixed_modes == p)
 
 
 def test_conditionally_stable_loop_has_all_boundaries():
@@ -112,10 +134,14 @@ def test_gain_study_rows_and_linearity(cube):
     rows = st.rows()
     assert [r["stable"] for r in rows] == [True, True, False]
     # invariant: gain margin in dB drops by 20 log10(k) as the loop gain grows
+    # (the unit-gain margin's relative bound, in dB, plus rounding of the log)
+    d_db = 20 / np.log(10) * gain_margin_bound(cube.A, cube.B, cube.C, np.sqrt(3.0)) / 8.0
     for r in rows:
-        assert r["gain_margin_db"] == pytest.approx(20 * np.log10(8.0 / r["gain"]), rel=1e-10)
+        assert_within(r["gain_margin_db"], 20 * np.log10(8.0 / r["gain"]), d_db + 8 * EPS * 20,
+                      "gain margin (dB)")
     assert st.closed_loop_poles.shape == (3, 3)
-    assert st.critical.critical_gain == pytest.approx(8.0, rel=1e-12)
+    assert_within(st.critical.critical_gain, 8.0, _k_bound(cube, 8.0, np.sqrt(3.0))[0],
+                  "critical gain")
 
 
 @pytest.mark.parametrize("gains, match", [([], "non-empty"), ([-1.0], "non-negative"),
@@ -136,17 +162,24 @@ def test_root_locus_matches_eigenvalues_and_is_continuous(cube):
     rl = root_locus(cube, 20.0, include_gains=[8.0])
     assert rl.gains[0] == 0.0 and rl.gains[-1] == 20.0 and 8.0 in rl.gains
     # every step holds exactly the closed-loop eigenvalues (independent: (s+1)^3 + k roots)
+    # Tolerance: both are exact for (s + 1)^3 + k + e with |e| <= c n eps (8 + k)(1 + |lam|)^3
+    # (backward-stable eigenvalues / companion roots), and the roots -1 + (k + e)^(1/3)
+    # move by at most min(|e|^(1/3), |e| / (3 k^(2/3))) (a triple root at k = 0)
     for j in range(0, rl.gains.size, max(1, rl.gains.size // 15)):
-        ref = np.roots(np.polyadd([1, 3, 3, 1], [rl.gains[j]]))
-        np.testing.assert_allclose(np.sort_complex(rl.poles[:, j]), np.sort_complex(ref),
-                                   atol=1e-5 * max(1, rl.gains[j]) ** (1 / 3))
+        k = rl.gains[j]
+        ref = np.roots(np.polyadd([1, 3, 3, 1], [k]))
+        e = 10 * 3 * EPS * (8 + k) * (2 + k ** (1 / 3)) ** 3
+        shift = e ** (1 / 3) if k == 0 else min(e ** (1 / 3), e / (3 * k ** (2 / 3)))
+        assert_within(np.sort_complex(rl.poles[:, j]), np.sort_complex(ref), 2 * shift,
+                      f"locus at k = {k}")
     # continuity: no branch jumps between steps
     jumps = np.abs(np.diff(rl.poles, axis=1)) / (np.abs(rl.poles[:, :-1]) + 1e-3)
     assert jumps.max() < 0.12
     # at k = 8 two branches are on the imaginary axis at +-j sqrt(3), the third at -3
-    np.testing.assert_allclose(np.sort_complex(rl.at(8.0)),
-                               np.sort_complex([-3.0, 1j * np.sqrt(3), -1j * np.sqrt(3)]),
-                               atol=1e-9)
+    _, bound = eigenvalues_and_bounds(cube.A - 8.0 * cube.B @ cube.C)
+    assert_within(np.sort_complex(rl.at(8.0)),
+                  np.sort_complex([-3.0, 1j * np.sqrt(3), -1j * np.sqrt(3)]),
+                  bound.max() + 4 * EPS * 3, "locus at k = 8")
 
 
 def test_root_locus_rejects_bad_gains(cube):
@@ -160,7 +193,7 @@ def test_match_prefers_the_predicted_branch():
     prev = np.array([1.0 + 0j, 2.0 + 0j])
     new = np.array([2.01 + 0j, 1.01 + 0j])
     matched, ok, _ = _match(prev, prev, new)
-    np.testing.assert_allclose(matched, [1.01, 2.01])
+    np.testing.assert_array_equal(matched, [1.01, 2.01])   # a permutation: exact
     assert ok
 
 
@@ -171,8 +204,10 @@ def test_pole_groups_by_participation():
                             input_units="m/s^2", output_units="rad", name="H")
     loop = pilot_vehicle_loop(plant, pilot, 0.5).loop
     w, groups = pole_groups(loop)
+    _, bound = eigenvalues_and_bounds(loop.A)   # open-loop poles -1 +- 5j, -3 +- 20j
     for lam, g in zip(w, groups, strict=True):
-        assert g == ("pilot" if abs(abs(lam.imag) - 20.0) < 1e-9 else "plant")
+        assert g == ("pilot" if abs(abs(lam.imag) - 20.0) <= bound.max() + 40 * EPS
+                     else "plant")
     rl = root_locus(loop, 1.0, groups={"plant": "vehicle"})
     assert sorted(set(rl.groups.tolist())) == ["pilot", "vehicle"]
     assert rl.branches("pilot").size == 2
@@ -198,8 +233,13 @@ def test_seed000_root_locus_higher_pilot_pole_destabilizes(name):
     assert rl.groups[b] == "pilot"
     start = rl.poles[b, 0]
     pilot_poles = pilot.poles()
-    assert abs(start.imag) == pytest.approx(np.abs(pilot_poles.imag).max(), rel=1e-9)
-    assert abs(at_k[b]) < 1e-8 * abs(rl.at(k)[b])
+    # the same pole of two realizations (the loop's and the pilot's), each within its bound
+    _, b_loop = eigenvalues_and_bounds(loop.A)
+    _, b_pilot = eigenvalues_and_bounds(pilot.A)
+    assert_within(abs(start.imag), np.abs(pilot_poles.imag).max(),
+                  b_loop.max() + b_pilot.max(), "starting pilot pole")
+    # on the axis at k, to the pole's bound at the computed critical gain
+    assert abs(at_k[b]) <= _k_bound(loop, k)[2]
     # gain above the critical one: that branch is unstable (independent: margins at 1.05 k)
     assert not margins(_scaled(loop, 1.05 * k)).stable
     # the unstable frequency lies near the pilot pole #2 and the coning mode (5-6.5 Hz)
@@ -237,9 +277,10 @@ def test_critical_gains_match_a_brute_force_eigenvalue_scan(poles, gain, note):
     lp = _Loop(L, 1e-9)
     slow = _critical_of(lp, [], 1e-3, 2.0)    # no candidates: the root-finding path
     for cg in (fast, slow):
+        # the brute-force sign is undetermined within the critical gain's bound
         near = np.zeros(scan.size, bool)
         for b in cg.boundaries:
-            near |= np.abs(scan / b.gain - 1) < 1e-6
+            near |= np.abs(scan - b.gain) <= 2 * critical_gain_bound(L.A, L.B, L.C, b.gain)[0]
         assert np.array_equal(_stable_by_boundaries(cg, scan)[~near], reference[~near])
         assert cg.stable_at_low_end == bool(_brute_force_stable(L, [1e-3])[0])
         assert cg.low_end_note() == note
@@ -247,4 +288,5 @@ def test_critical_gains_match_a_brute_force_eigenvalue_scan(poles, gain, note):
             assert cg.critical_gain == 1e-3
     assert [b.becomes for b in fast.boundaries] == [b.becomes for b in slow.boundaries]
     for bf, bs in zip(fast.boundaries, slow.boundaries, strict=True):
-        assert bf.gain == pytest.approx(bs.gain, rel=1e-9)
+        d_k = _k_bound(L, bs.gain)[0]
+        assert_within(bf.gain, bs.gain, 2 * d_k, "critical gain, both routes")
