@@ -195,3 +195,20 @@ def critical_gain_bound(A, B, C, k, D=None, root_rtol=1e-13):
     i = np.flatnonzero(moving)[np.argmin(np.abs(lam.real[moving]))]
     d_k = float(bound[i] / abs(rate[i].real)) + root_rtol * abs(k)
     return d_k, complex(lam[i]), float(bound[i] + abs(rate[i]) * d_k)
+
+
+def critical_gain_routes_bound(A, B, C, k, D=None, omega=None, route="crossing"):
+    """Bound on a critical gain as ``critical_gains`` finds it, with its crossing pole.
+
+    ``route="crossing"``: the gain margin ``1 / |L(j w_pc)|`` of a phase crossing
+    (:func:`gain_margin_bound` at ``omega``, default the crossing pole's frequency), the
+    route ``critical_gains`` takes whenever its eigenvalue checks close the account;
+    ``"abscissa"``: root finding on the spectral abscissa (:func:`critical_gain_bound`).
+    Returns ``(d_k, pole, d_pole)`` (the pole and its bound from the closed loop at ``k``).
+    """
+    d_k, pole, d_pole = critical_gain_bound(A, B, C, k, D)
+    if route == "abscissa":
+        return d_k, pole, d_pole
+    if omega is None:
+        omega = abs(pole.imag)
+    return gain_margin_bound(A, B, C, omega, D), pole, d_pole

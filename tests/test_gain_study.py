@@ -2,7 +2,14 @@
 
 import numpy as np
 import pytest
-from error_bounds import EPS, assert_within, critical_gain_bound, eigenvalues_and_bounds, gain_margin_bound
+from error_bounds import (
+    EPS,
+    assert_within,
+    critical_gain_bound,
+    critical_gain_routes_bound,
+    eigenvalues_and_bounds,
+    gain_margin_bound,
+)
 
 import masst.library
 from masst import System
@@ -36,15 +43,9 @@ def cube():
     return zpk([], [-1.0] * 3, 1.0, "cube")
 
 
-def _k_bound(loop, k, omega=None):
-    """Bound on a computed critical gain: the larger of the eigenvalue route (root finding
-    on the spectral abscissa) and the gain-margin route (``1 / |L(j w_pc)|``, its phase
-    crossing at ``omega``), with the crossing pole and its bound."""
-    d_k, pole, d_pole = critical_gain_bound(loop.A, loop.B, loop.C, k, loop.D)
-    if omega is None:
-        omega = abs(pole.imag)
-    d_k = max(d_k, gain_margin_bound(loop.A, loop.B, loop.C, omega, loop.D))
-    return d_k, pole, d_pole
+def _k_bound(loop, k, omega=None, route="crossing"):
+    """Bound on a computed critical gain, its crossing pole and the pole's bound."""
+    return critical_gain_routes_bound(loop.A, loop.B, loop.C, k, loop.D, omega, route)
 
 
 def test_critical_gain_closed_form(cube):
@@ -288,5 +289,5 @@ def test_critical_gains_match_a_brute_force_eigenvalue_scan(poles, gain, note):
             assert cg.critical_gain == 1e-3
     assert [b.becomes for b in fast.boundaries] == [b.becomes for b in slow.boundaries]
     for bf, bs in zip(fast.boundaries, slow.boundaries, strict=True):
-        d_k = _k_bound(L, bs.gain)[0]
-        assert_within(bf.gain, bs.gain, 2 * d_k, "critical gain, both routes")
+        d_k = _k_bound(L, bs.gain)[0] + _k_bound(L, bs.gain, route="abscissa")[0]
+        assert_within(bf.gain, bs.gain, d_k, "critical gain, both routes")

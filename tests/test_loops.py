@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, transfer_bound
 
 from masst import System
 from masst.errors import DimensionError, NameLookupError, UnitError, ValidationError
@@ -11,6 +12,11 @@ from masst.stability import (
     pilot_vehicle_loop,
     scaled_loop,
 )
+
+
+def _tb(sys, s):
+    """Solve bound on ``sys.evaluate(s)`` (the whole block; see transfer_bound)."""
+    return float(transfer_bound(sys.A, sys.B, sys.C, s, sys.D)[0])
 
 
 @pytest.fixture
@@ -42,15 +48,27 @@ def test_loop_and_closed_loop_pointwise(plant22, pilot11):
         s = 2j * np.pi * f
         Hz = plant22.evaluate(s)[0, 0]          # theta_0 -> seat_az
         Hb = pilot11.evaluate(s)[0, 0]
+        # tolerances: each side's solve bound, carried through the products and 1 / (1 - L)
+        dHz, dHb = _tb(plant22, s), _tb(pilot11, s)
+        L = -Hz * G * Hb
+        dL = G * (abs(Hb) * dHz + abs(Hz) * dHb) + 4 * EPS * abs(L)
         # domain spec 8.1: L = -Hz G Hb; H_CL = Hz G / (1 - Hz G Hb)
-        assert pvs.loop.evaluate(s)[0, 0] == pytest.approx(-Hz * G * Hb, rel=1e-12)
+        assert_within(pvs.loop.evaluate(s)[0, 0], L, _tb(pvs.loop, s) + dL, "loop")
         cl = pvs.closed_loop.evaluate(s)[:, 0]
-        assert cl[0] == pytest.approx(Hz * G / (1 - Hz * G * Hb), rel=1e-12)
-        assert cl[1] == pytest.approx(1 / (1 - Hz * G * Hb), rel=1e-12)     # delta_0
-        assert cl[2] == pytest.approx(G / (1 - Hz * G * Hb), rel=1e-12)     # theta_0
-    # negative-feedback convention: the closed-loop poles of margins(L) are those of H_CL
-    np.testing.assert_allclose(np.sort_complex(margins(pvs.loop).closed_loop_poles),
-                               np.sort_complex(pvs.closed_loop.poles()), rtol=1e-9, atol=1e-9)
+        d_cl = _tb(pvs.closed_loop, s)
+        inv = 1 / (1 + L)
+        d_inv = dL * abs(inv) ** 2 + 2 * EPS * abs(inv)
+        assert_within(cl[0], Hz * G * inv, d_cl + G * (dHz * abs(inv) + abs(Hz) * d_inv), "seat_az")
+        assert_within(cl[1], inv, d_cl + d_inv, "delta_0")
+        assert_within(cl[2], G * inv, d_cl + G * d_inv, "theta_0")
+    # negative-feedback convention: the closed-loop poles of margins(L) are those of H_CL,
+    # each computed within its own realization's Wilkinson bound
+    lp = pvs.loop
+    _, b_loop = eigenvalues_and_bounds(lp.A - lp.B @ lp.C / (1 + lp.D[0, 0]))
+    ref, b_cl = eigenvalues_and_bounds(pvs.closed_loop.A)
+    order = np.lexsort((ref.imag, ref.real))
+    assert_within(np.sort_complex(margins(pvs.loop).closed_loop_poles), ref[order],
+                  b_cl[order] + b_loop.max(), "closed-loop poles")
     assert pvs.loop.metadata["gear_ratio"] == G
 
 
@@ -58,7 +76,8 @@ def test_scaled_loop_is_the_loop_at_another_gear(plant22, pilot11):
     a = pilot_vehicle_loop(plant22, pilot11, 1.0, acceleration="seat_az").loop
     b = pilot_vehicle_loop(plant22, pilot11, 1.7, acceleration="seat_az").loop
     s = 2j * np.pi * 2.5
-    assert scaled_loop(a, 1.7).evaluate(s)[0, 0] == pytest.approx(b.evaluate(s)[0, 0], rel=1e-12)
+    assert_within(scaled_loop(a, 1.7).evaluate(s)[0, 0], b.evaluate(s)[0, 0],
+                  1.7 * _tb(a, s) + _tb(b, s) + 2 * EPS * abs(b.evaluate(s)[0, 0]), "scaled loop")
 
 
 def test_collective_percent_to_rad(pilot11):
@@ -66,7 +85,9 @@ def test_collective_percent_to_rad(pilot11):
     conv = collective_percent_to_rad(pct, 45.0)
     s = 2j * np.pi
     # 100 % = 45 deg: factor (45 pi / 180) / 100 rad per %
-    assert conv.evaluate(s)[0, 0] == pytest.approx(pct.evaluate(s)[0, 0] * np.pi / 400, rel=1e-14)
+    ref = pct.evaluate(s)[0, 0] * np.pi / 400
+    assert_within(conv.evaluate(s)[0, 0], ref,
+                  _tb(conv, s) + np.pi / 400 * _tb(pct, s) + 4 * EPS * abs(ref), "converted pilot")
     assert conv.output_units == ("rad",) and conv.metadata["collective_range_deg"] == 45.0
 
 

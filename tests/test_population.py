@@ -4,11 +4,25 @@ import csv
 
 import numpy as np
 import pytest
+from error_bounds import assert_within, critical_gain_routes_bound, gain_margin_bound
 
 import masst.library
 from masst import System
 from masst.errors import ValidationError
 from masst.stability import critical_gains, margins, pilot_vehicle_loop, population_study
+
+
+def _g_bound(plant, pilot, g):
+    """Bound on a critical gear ratio ``g``: the critical gain of the unit-gear loop."""
+    lp = pilot_vehicle_loop(plant, pilot, 1.0).loop
+    return critical_gain_routes_bound(lp.A, lp.B, lp.C, g, lp.D)
+
+
+def _db_bound(loop, m):
+    """Bound on ``margins(loop).gain_margin_db`` (relative GM bound, in dB)."""
+    crit = next(c for c in m.phase_crossings if c.gain_margin == m.gain_margin)
+    rel = gain_margin_bound(loop.A, loop.B, loop.C, crit.omega, loop.D) / m.gain_margin
+    return 20 / np.log(10) * rel
 
 
 @pytest.fixture
@@ -29,14 +43,19 @@ def test_user_pilots_tabulated(plant):
                           library=False)
     assert st.pilots == ("a", "b") and st.skipped == ()
     crit = {c.pilot: c.critical_gear_ratio for c in st.critical}
-    assert crit["a"] == pytest.approx(8.0, rel=1e-10) and crit["b"] == pytest.approx(4.0, rel=1e-10)
-    assert st.critical[0].freq_hz == pytest.approx(np.sqrt(3) / (2 * np.pi), rel=1e-9)
+    d_a, _, d_pole = _g_bound(plant, lag_pilot(0.1), 8.0)
+    assert_within(crit["a"], 8.0, d_a, "critical gear ratio a")
+    assert_within(crit["b"], 4.0, _g_bound(plant, lag_pilot(0.2), 4.0)[0], "critical gear ratio b")
+    assert_within(st.critical[0].freq_hz, np.sqrt(3) / (2 * np.pi), d_pole / (2 * np.pi),
+                  "crossing frequency")
     recs = st.records()
     assert len(recs) == 6
     for r in recs:   # each row equals margins of the loop built at that gear directly
-        m = margins(pilot_vehicle_loop(plant, lag_pilot(0.1 if r["pilot"] == "a" else 0.2),
-                                       r["gear_ratio"]).loop)
-        assert r["gain_margin_db"] == pytest.approx(m.gain_margin_db, rel=1e-10)
+        loop = pilot_vehicle_loop(plant, lag_pilot(0.1 if r["pilot"] == "a" else 0.2),
+                                  r["gear_ratio"]).loop
+        m = margins(loop)
+        # two computations of one margin (scaled prepared loop vs a fresh one): both bounds
+        assert_within(r["gain_margin_db"], m.gain_margin_db, 2 * _db_bound(loop, m), "GM (dB)")
         assert r["stable"] == (r["gear_ratio"] < r["critical_gear_ratio"])
     text = st.table()
     assert text.splitlines()[0].startswith("pilot | G=0.5")
@@ -62,9 +81,10 @@ def test_percent_pilots_converted(plant):
                           collective_range_deg=20.0)
     assert st.pilots == ("bdft/seed000/pilot1-10pct",)
     from masst.stability import collective_percent_to_rad
-    ref = critical_gains(pilot_vehicle_loop(plant, collective_percent_to_rad(
-        masst.library.get("bdft/seed000/pilot1-10pct"), 20.0), 1.0).loop)
-    assert st.critical[0].critical_gear_ratio == pytest.approx(ref.critical_gain, rel=1e-12)
+    loop = pilot_vehicle_loop(plant, collective_percent_to_rad(
+        masst.library.get("bdft/seed000/pilot1-10pct"), 20.0), 1.0).loop
+    # the study runs critical_gains' own computation on the unit-gear loop: the same bits
+    assert st.critical[0].critical_gear_ratio == critical_gains(loop).critical_gain
 
 
 def test_csv_output(plant, tmp_path):
@@ -74,7 +94,9 @@ def test_csv_output(plant, tmp_path):
     with open(path, newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["gear_ratio"] for r in rows] == ["1.0", "2.0"]
-    assert float(rows[0]["critical_gear_ratio"]) == pytest.approx(8.0, rel=1e-10)
+    # floats are written with repr (exact round trip): only the computation's bound
+    assert_within(float(rows[0]["critical_gear_ratio"]), 8.0,
+                  _g_bound(plant, lag_pilot(0.1), 8.0)[0], "critical gear ratio (CSV)")
 
 
 def test_population_errors(plant):

@@ -3,6 +3,15 @@
 import control as ct
 import numpy as np
 import pytest
+from error_bounds import (
+    C_LAPACK,
+    EPS,
+    assert_within,
+    eig_residual_bound,
+    eig_transfer_bound,
+    eigenvalues_and_bounds,
+    transfer_bound,
+)
 
 import masst.library
 from masst import System
@@ -17,8 +26,42 @@ from masst.stability import (
     pilot_vehicle_loop,
     stability_limits,
 )
+from masst.sweep import EIG_COND_MAX
 
 F = np.geomspace(0.01, 20.0, 300)
+
+
+def _resp_bound(sys, f):
+    """Bound on a swept response of ``sys`` at ``f`` Hz: the sweep uses eigenvectors only
+    when their condition is at most EIG_COND_MAX (then the larger of the pole-residue and
+    solve bounds), a Schur/Hessenberg solve otherwise (the solve bound)."""
+    s = 2j * np.pi * np.atleast_1d(f)
+    solve = transfer_bound(sys.A, sys.B, sys.C, s, sys.D)
+    if np.linalg.cond(np.linalg.eig(sys.A)[1]) > EIG_COND_MAX:
+        return solve
+    return np.maximum(solve, eig_transfer_bound(sys.A, sys.B, sys.C, s, sys.D))
+
+
+def _locus_bounds(resp, d_resp):
+    """Bounds on the eigenvalues of each (n, n) response ``resp[:, :, k]`` known to
+    ``d_resp[k]`` (2-norm): ``kappa_i (d_resp + c n eps |H|)`` (Wilkinson), shape (n, nf)."""
+    out = []
+    for k in range(resp.shape[2]):
+        H = resp[:, :, k]
+        lam, V = np.linalg.eig(H)
+        W = np.linalg.inv(V)
+        kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
+        out.append(kappa * (d_resp[k] + C_LAPACK * H.shape[0] * EPS * np.linalg.norm(H, 2)))
+    return np.array(out).T
+
+
+def _interp_bound(f, y, i):
+    """Error of linear interpolation of samples ``y`` on ``[f_i, f_i+1]``: ``h^2/8 |y''|``,
+    with ``|y''|`` estimated by the largest neighbouring second difference, doubled."""
+    j = np.clip([i - 1, i, i + 1], 1, f.size - 2)
+    d2 = [abs((y[m + 1] - y[m]) / (f[m + 1] - f[m]) - (y[m] - y[m - 1]) / (f[m] - f[m - 1]))
+          * 2 / (f[m + 1] - f[m - 1]) for m in j]
+    return (f[i + 1] - f[i]) ** 2 / 8 * 2 * max(d2)
 
 
 def sys_from(A, B, C, D, name="H"):
@@ -46,11 +89,13 @@ def test_siso_eigenlocus_is_the_nyquist_curve():
     loci = eigenloci(L, F)
     # reference: the dense complex solve of System.evaluate at each frequency
     ref = np.array([L.evaluate(2j * np.pi * f)[0, 0] for f in F])
-    np.testing.assert_allclose(loci.values[0], ref, rtol=1e-11)
-    np.testing.assert_allclose(loci.left[0, 0] * loci.right[0, 0], 1.0, rtol=1e-12)
-    np.testing.assert_allclose(loci.distance[0], np.abs(ref + 1.0), rtol=1e-11)
-    np.testing.assert_allclose(loci.direction_deg[0], np.angle(-(ref + 1.0), deg=True),
-                               atol=1e-9)
+    # both are solves of one system: the sum of their bounds
+    d = _resp_bound(L, F) + transfer_bound(L.A, L.B, L.C, 2j * np.pi * F, L.D)
+    assert_within(loci.values[0], ref, d, "eigenlocus")
+    assert_within(loci.left[0, 0] * loci.right[0, 0], 1.0, 4 * EPS, "normalization")   # 1x1
+    assert_within(loci.distance[0], np.abs(ref + 1.0), d + 2 * EPS * np.abs(ref + 1), "distance")
+    assert_within(loci.direction_deg[0], np.angle(-(ref + 1.0), deg=True),
+                  np.degrees(d / np.abs(ref + 1.0)) + 4 * EPS * 180, "direction")
 
 
 def test_eigenloci_from_a_frequency_response_object():
@@ -60,7 +105,9 @@ def test_eigenloci_from_a_frequency_response_object():
     fr = frequency_response(H, F)
     a = eigenloci(fr)
     b = eigenloci(H, F)
-    np.testing.assert_allclose(a.values, b.values, rtol=1e-9)
+    # two sweeps of H, each within its response bound; their eigenvalues within kappa x that
+    resp = np.stack([H.evaluate(2j * np.pi * f) for f in F], axis=2)
+    assert_within(a.values, b.values, 2 * _locus_bounds(resp, _resp_bound(H, F)), "eigenloci")
 
 
 @pytest.mark.parametrize("k2, z_expected", [(4.0, 0), (10.0, 2)])
@@ -74,12 +121,16 @@ def test_two_by_two_classified_by_encirclements(k2, z_expected):
     assert res.encirclements == 1 - z_expected
     assert res.stable == (z_expected == 0)
     # independent check: eigenvalues of the closed loop from python-control's feedback
-    ref = np.linalg.eigvals(ct.feedback(ct.ss(H.A, H.B, H.C, H.D), np.eye(2)).A)
+    ref, bound = eigenvalues_and_bounds(ct.feedback(ct.ss(H.A, H.B, H.C, H.D), np.eye(2)).A)
     assert int(np.sum(ref.real > 0)) == z_expected
-    np.testing.assert_allclose(np.sort_complex(res.closed_loop_poles), np.sort_complex(ref),
-                               rtol=1e-9, atol=1e-9)
-    # the per-locus contributions add up to the total
-    assert res.locus_encirclements.sum() == pytest.approx(res.encirclements, abs=1e-6)
+    order = np.lexsort((ref.imag, ref.real))   # each side within the Wilkinson bound
+    assert_within(np.sort_complex(res.closed_loop_poles), ref[order], 2 * bound[order],
+                  "closed-loop poles")
+    # the per-locus contributions (fractional: phase sums of each locus, rounding ~ eps per
+    # grid point) add up to the total
+    n_f = 4 * F.size
+    assert_within(res.locus_encirclements.sum(), res.encirclements, n_f * 8 * EPS,
+                  "locus encirclements")
 
 
 @pytest.mark.parametrize("gain", [0.3, 1.0, 3.0, 10.0])
@@ -111,15 +162,25 @@ def test_eigenvector_normalization_and_sensitivity():
     H = rotated(diag_loop(4.0), np.array([[1.0, 0.7], [-0.4, 1.5]]))
     loci = eigenloci(H, F[::30])
     resp = np.stack([H.evaluate(2j * np.pi * f) for f in F[::30]], axis=2)
+    d_resp = _resp_bound(H, F[::30]) + transfer_bound(H.A, H.B, H.C, 2j * np.pi * F[::30], H.D)
     for k in range(loci.freq_hz.size):
         vl, vr, lam = loci.left[:, :, k], loci.right[:, :, k], loci.values[:, k]
-        np.testing.assert_allclose(vl.T @ vr, np.eye(2), atol=1e-12)          # v_L^T v_R = 1
-        np.testing.assert_allclose(vl.T @ resp[:, :, k], lam[:, None] * vl.T, atol=1e-10)
+        Hk = resp[:, :, k]
+        # v_L^T v_R = I: rounding of the normalization, c n eps |v_L| |v_R|
+        norms = np.linalg.norm(vl, axis=0)[:, None] * np.linalg.norm(vr, axis=0)[None, :]
+        assert_within(vl.T @ vr, np.eye(2), C_LAPACK * 2 * EPS * norms, "v_L^T v_R")
+        # left residual: the pair's backward error on its own response plus the two
+        # responses' difference, times |v_L|
+        res_bound = (eig_residual_bound(Hk) + d_resp[k]) * np.linalg.norm(vl, axis=0)[:, None]
+        assert_within(vl.T @ Hk, lam[:, None] * vl.T, res_bound, "left eigen-residual")
     # first-order sensitivity: error of l(H + e dH) - l(H) - e dl is O(e^2)
     rng = np.random.default_rng(0)
     dH = rng.standard_normal((2, 2)) + 1j * rng.standard_normal((2, 2))
     dl = loci.sensitivity(dH)
-    np.testing.assert_allclose(dl, np.einsum("ijkf,jk->if", loci.gradient(), dH), rtol=1e-12)
+    grad = loci.gradient()
+    # the same 4-term sums in another order: 4 eps sum |g| |dH| (Higham's dot-product bound)
+    assert_within(dl, np.einsum("ijkf,jk->if", grad, dH),
+                  8 * EPS * np.einsum("ijkf,jk->if", np.abs(grad), np.abs(dH)), "sensitivity")
     errs = []
     for eps in (1e-3, 1e-4):
         pert = eigenloci(type("R", (), {"response": resp + eps * dH[:, :, None],
@@ -143,9 +204,11 @@ def test_continuity_ordering_follows_each_locus():
     loci = eigenloci(H, F)
     s = 2j * np.pi * F
     fa, fb = 1 / (s + 1), 2 / (s + 3)
-    first = 0 if abs(loci.values[0, 0] - fa[0]) < 1e-9 else 1
-    np.testing.assert_allclose(loci.values[first], fa, rtol=1e-9)
-    np.testing.assert_allclose(loci.values[1 - first], fb, rtol=1e-9)
+    first = int(np.argmin(np.abs(loci.values[:, 0] - fa[0])))
+    resp = np.stack([H.evaluate(2j * np.pi * f) for f in F], axis=2)
+    bound = _locus_bounds(resp, _resp_bound(H, F)).max(axis=0) + 4 * EPS * np.abs(fb)
+    assert_within(loci.values[first], fa, bound, "locus a")
+    assert_within(loci.values[1 - first], fb, bound, "locus b")
 
 
 def test_stability_limit_of_heave_coning_and_mayo_overlay():
@@ -153,10 +216,14 @@ def test_stability_limit_of_heave_coning_and_mayo_overlay():
     f = np.geomspace(0.5, 10.0, 400)
     (lim,) = stability_limits(plant, {"collective-heave": ("theta_0", "hub_az")}, f)
     G = np.array([plant.evaluate(2j * np.pi * x)[0, 0] for x in f])
-    np.testing.assert_allclose(lim.magnitude, 1 / np.abs(G), rtol=1e-10)
-    np.testing.assert_allclose(lim.vehicle * lim.limit, -1.0, rtol=1e-12)   # G H_lim = -1
-    np.testing.assert_allclose(np.exp(1j * np.deg2rad(lim.phase_deg)),
-                               np.exp(1j * (np.pi - np.angle(G))), atol=1e-9)
+    # the limit's response (a sweep of the channel) and G (a solve), relative to |G|
+    # (block bounds of the whole plant cover the channel)
+    rel = (_resp_bound(plant, f) + transfer_bound(plant.A, plant.B, plant.C, 2j * np.pi * f,
+                                                  plant.D)) / np.abs(G)
+    assert_within(lim.magnitude, 1 / np.abs(G), (rel + 4 * EPS) / np.abs(G), "limit magnitude")
+    assert_within(lim.vehicle * lim.limit, -1.0, 4 * EPS, "G H_lim")   # G H_lim = -1: 1/x, x
+    assert_within(np.exp(1j * np.deg2rad(lim.phase_deg)), np.exp(1j * (np.pi - np.angle(G))),
+                  rel + 8 * EPS, "limit phase")
     assert lim.unit == "rad/(m/s^2)"
     # a physical BDFT (positive feedthrough, domain 8.1) at gear 0.9 compared in the
     # "feedthrough" convention; the same check in "feedback" convention with H_p = -G H
@@ -164,16 +231,25 @@ def test_stability_limit_of_heave_coning_and_mayo_overlay():
     hp = 0.9 * np.array([pilot.evaluate(2j * np.pi * x)[0, 0] for x in f])
     ex = pilot_exceedance(lim, hp, convention="feedthrough")
     ex2 = pilot_exceedance(lim, -hp, convention="feedback")
-    np.testing.assert_allclose(ex.magnitude_ratio, ex2.magnitude_ratio)
+    np.testing.assert_array_equal(ex.magnitude_ratio, ex2.magnitude_ratio)   # |G (-(-hp))|
     assert ex.bands_hz == ex2.bands_hz
     # reference: the phase crossings of the SISO loop L = -G (0.9 H) from margins; the
     # phase coincidences are where L is real negative, with |L| as the magnitude ratio
     m = margins(pilot_vehicle_loop(plant, pilot, 0.9).loop, freq_hz=f)
     pcs = [c for c in m.phase_crossings if c.freq_hz > 0]
     assert len(ex.phase_matches) == len(pcs) >= 1
+    # the matches are linear interpolations on the 400-point grid: their error is the
+    # interpolation error (h^2/8 |y''|) over the slope; margins' crossings are exact to ~1e-12
+    lr = np.log(ex.magnitude_ratio)
     for pm_, c in zip(ex.phase_matches, pcs, strict=True):
-        assert pm_.freq_hz == pytest.approx(c.freq_hz, rel=2e-3)
-        assert pm_.magnitude_ratio == pytest.approx(abs(c.value), rel=1e-2)
+        i = int(np.searchsorted(f, pm_.freq_hz)) - 1
+        h = f[i + 1] - f[i]
+        slope = abs(ex.phase_difference_deg[i + 1] - ex.phase_difference_deg[i]) / h
+        d_f = _interp_bound(f, ex.phase_difference_deg, i) / slope
+        assert_within(pm_.freq_hz, c.freq_hz, d_f + 1e-9 * c.freq_hz, "phase match")
+        d_lr = _interp_bound(f, lr, i) + abs(lr[i + 1] - lr[i]) / h * d_f
+        assert_within(pm_.magnitude_ratio, abs(c.value), abs(c.value) * 2 * d_lr + 1e-9,
+                      "match ratio")
     # at gear 0.9 this run is unstable (critical 0.835): one match above the limit
     assert len(ex.unstable_matches) == 1 and ex.bands_hz
 
@@ -185,7 +261,7 @@ def test_pilot_exceedance_with_a_system_pilot():
     ex = pilot_exceedance(lim, pilot)
     # G H_p = -150/(s^2 + 2 s + 101): real negative (phase match) only at w = 0, |.| = 1.49
     assert ex.phase_matches == ()
-    assert ex.bands_hz and ex.bands_hz[0][0] == pytest.approx(F[0])
+    assert ex.bands_hz and ex.bands_hz[0][0] == F[0]    # a grid point
 
 
 def test_robust_input_errors():
