@@ -23,7 +23,7 @@ _NAMES = {
     "load_assembly": "loader.assembly_file", "load": "io.store:load_model",
     "save": "io.store:save_model",
     "save_mat": "io.store", "PilotKit": "parts.biodynamics", "mount_pilot": "parts.biodynamics",
-    "reference_airframe": "parts.builders", "cbcheck": "parts.cbcheck",
+    "reference_airframe": "library", "cbcheck": "parts.cbcheck",
     "CraigBamptonModel": "parts.craig_bampton", "craig_bampton": "parts.craig_bampton",
     "ModalData": "parts.modal", "modal_structure": "parts.modal",
     "FrequencyResponse": "sweep", "frequency_response": "sweep",

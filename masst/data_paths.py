@@ -19,10 +19,14 @@ from pathlib import Path
 from .errors import MasstError
 
 __all__ = ["repo_root", "components_dir", "assemblies_dir", "shipped_assemblies",
-           "assembly_path", "REFERENCE"]
+           "assembly_path", "REFERENCE", "REFERENCE_AIRFRAME_TABLE"]
 
 #: The short name of the reference helicopter's assembly.
 REFERENCE = "reference"
+
+#: The reference airframe's modal table, inside :func:`components_dir` (built by
+#: ``components/airframe/build_reference_airframe.py``).
+REFERENCE_AIRFRAME_TABLE = "airframe/reference_airframe.h5"
 
 
 def repo_root() -> Path:

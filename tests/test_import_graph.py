@@ -13,14 +13,13 @@ Rules:
   (``from .. import x``): that package's ``__init__`` imports its children;
 - **no private name across packages**: ``_name`` (a module or an attribute)
   is imported only from within its own package;
-- **no cycle between packages**: the top-level packages (``masst.io``,
-  ``masst.analyses``, ...; a top-level module counts as its own package) follow
-  the data flow, parts -> assembly -> sweep -> indices and stability -> analyses
-  -> report, with the file primitives of ``masst.io`` below the numerics and the
-  assembly-file loader above the analyses. :data:`KNOWN_BACK_ARROWS` lists the
-  arrows that still run against it, each with its reason; the test fails on any
-  other cycle, and on a listed arrow that no longer exists (so the list only
-  shrinks).
+- **no cycle between packages** and **no package importing a higher layer**:
+  the top-level packages (``masst.io``, ``masst.analyses``, ...; a top-level
+  module counts as its own package) sit in the layers of :data:`LAYERS`, from
+  the foundations up to the command line, and import only their own layer or
+  the layers below. There is no list of exceptions: an arrow against the layers
+  is fixed by moving code down (or, when the design changes, by changing
+  :data:`LAYERS` and ``docs/architecture.md`` together).
 """
 
 from __future__ import annotations
@@ -32,12 +31,23 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "masst"
 
-#: Package-level arrows against the data flow that are still there: (from, to) -> why.
-KNOWN_BACK_ARROWS = {
-    ("masst.parts", "masst.io"): "the reference airframe reads its shipped modal table, the pilot "
-                                 "tables go through the YAML cache, the rotor importer writes "
-                                 "atomically (masst.io's file primitives)",
-}
+#: The layers of the package graph, from the bottom: a package imports only packages of
+#: its own layer (without a cycle) or of the layers below.
+LAYERS = (
+    ("foundations", {"masst.errors", "masst._version", "masst.data_paths", "masst.yaml_cache",
+                     "masst.harmonic_numbers", "masst.mode_labels"}),
+    ("core types and their primitives (System, Structure, couple, interconnect)", {"masst.core"}),
+    ("component models, frequency-sweep kernels", {"masst.parts", "masst.sweep"}),
+    ("file formats and the persistence layer", {"masst.io"}),
+    ("assembly domain model, shipped library, numerics on models",
+     {"masst.assembly", "masst.library", "masst.trim", "masst.timedomain", "masst.indices",
+      "masst.stability", "masst.identify", "masst.describe"}),
+    ("report rendering", {"masst.report"}),
+    ("analyses", {"masst.analyses"}),
+    ("assembly-file loader", {"masst.loader"}),
+    ("batch execution and the command line",
+     {"masst.batch", "masst.time_cli", "masst.commands", "masst.cli", "masst"}),
+)
 
 
 def module_name(path: Path) -> str:
@@ -160,34 +170,71 @@ def test_no_import_cycle():
         pytest.fail("import cycle:\n  " + "\n  ".join(steps))
 
 
+def upward_imports(found):
+    """``where`` of each import of a package by a module inside it; rows (module, where, target)."""
+    return [where for mod, where, target in found if mod != target and mod.startswith(target + ".")]
+
+
+def test_upward_imports_are_seen():
+    rows = [("masst.io.store", "a", "masst.io"), ("masst.io", "b", "masst.io.store"),
+            ("masst.io.store", "c", "masst.core"), ("masst.parts.rotor.mbc", "d", "masst.parts")]
+    assert upward_imports(rows) == ["a", "d"]
+
+
 def test_no_upward_import():
     _, _, _, found = graph()
-    bad = [f"{p.relative_to(ROOT.parent)}:{line} imports {target}"
-           for mod, p, target, name, line in found
-           if mod != target and mod.startswith(target + ".")]
+    bad = upward_imports([(mod, f"{p.relative_to(ROOT.parent)}:{line} imports {target}", target)
+                          for mod, p, target, name, line in found])
     assert not bad, "a module imports the package that contains it:\n  " + "\n  ".join(bad)
+
+
+def _private(part: str) -> bool:
+    return part.startswith("_") and not part.startswith("__")
+
+
+def private_name_imports(rows, packages):
+    """``where`` of each import of a private name from another package.
+
+    ``rows`` are (importer's package, where, target module, imported name or None);
+    ``packages`` the modules that are packages. The package that owns a private name
+    is the parent of a private module, or, for a private attribute, the target itself
+    when it is a package, else the target's package; the owner and its subpackages
+    may import it.
+    """
+    bad = []
+    for pkg, where, target, name in rows:
+        parts = target.split(".")
+        owner = next((".".join(parts[:k]) for k, part in enumerate(parts) if _private(part)), None)
+        if owner is None and name and _private(name):
+            owner = target if target in packages else target.rpartition(".")[0]
+        if owner is not None and not (pkg == owner or pkg.startswith(owner + ".")):
+            bad.append(where)
+    return bad
+
+
+def test_private_names_across_packages_are_seen():
+    packages = {"masst.core", "masst.assembly", "masst.parts", "masst.parts.rotor"}
+    rows = [
+        ("masst.report", "a", "masst.indices._export", None),           # private module
+        ("masst.loader", "b", "masst.core.interconnect", "_jsonable"),  # private attribute
+        ("masst.batch", "c", "masst.assembly", "_source"),              # from a package
+        ("masst.core", "ok1", "masst.core._blocks", None),              # its own package
+        ("masst.parts.rotor", "ok2", "masst.parts._vector_fitting", None),  # a subpackage
+        ("masst.core", "ok3", "masst.core.interconnect", "_jsonable"),
+        ("masst.io", "ok4", "masst._version", "__version__"),           # dunder, public module
+    ]
+    assert private_name_imports(rows, packages) == ["a", "b", "c"]
+    # a private module at the top (masst._version) belongs to the root package
+    assert private_name_imports([("masst.io", "d", "masst._version", None)], packages) == []
 
 
 def test_no_private_name_across_packages():
     modules, _, _, found = graph()
-    bad = []
-    for mod, path, target, name, line in found:
-        pkg = package_of(mod, path)
-        parts = target.split(".")
-        # the package that owns the private name: the parent of a private module,
-        # or the module's package for a private attribute
-        for k, part in enumerate(parts):
-            if part.startswith("_") and not part.startswith("__"):
-                owner = ".".join(parts[:k])
-                if not (pkg == owner or pkg.startswith(owner + ".")):
-                    bad.append(f"{path.relative_to(ROOT.parent)}:{line} imports {target}")
-                break
-        else:
-            if name and name.startswith("_") and not name.startswith("__"):
-                owner = target if target in modules and (ROOT.parent / target.replace(".", "/")
-                                                          ).is_dir() else target.rpartition(".")[0]
-                if not (pkg == owner or pkg.startswith(owner + ".")):
-                    bad.append(f"{path.relative_to(ROOT.parent)}:{line} imports {name} from {target}")
+    packages = {m for m in modules if (ROOT.parent / m.replace(".", "/")).is_dir()}
+    rows = [(package_of(mod, path), f"{path.relative_to(ROOT.parent)}:{line} imports "
+             f"{target if name is None else f'{name} from {target}'}", target, name)
+            for mod, path, target, name, line in found]
+    bad = private_name_imports(rows, packages)
     assert not bad, "private names imported across packages:\n  " + "\n  ".join(bad)
 
 
@@ -221,13 +268,42 @@ def test_package_graph_sees_a_two_way_arrow():
 def test_no_package_cycle():
     _, edges, where, _ = graph()
     arrows, behind = package_graph(edges)
-    gone = [f"{a} -> {b}" for a, b in KNOWN_BACK_ARROWS if b not in arrows.get(a, ())]
-    assert not gone, "remove from KNOWN_BACK_ARROWS (no longer there): " + ", ".join(gone)
-    kept = {a: {b for b in bs if (a, b) not in KNOWN_BACK_ARROWS} for a, bs in arrows.items()}
-    cycle = find_cycle(kept)
+    cycle = find_cycle(arrows)
     if cycle:
         steps = []
         for a, b in zip(cycle, cycle[1:], strict=False):
             mod, dep = behind[(a, b)]
             steps.append(f"{a} -> {b} ({mod} imports {dep}, line {where[(mod, dep)]})")
         pytest.fail("package-level import cycle:\n  " + "\n  ".join(steps))
+
+
+def against_layers(arrows, layers):
+    """Packages in no layer, and the arrows ``(a, b)`` from a package to a higher layer."""
+    rank = {pkg: k for k, (_, members) in enumerate(layers) for pkg in members}
+    unplaced = sorted(p for p in arrows if p not in rank)
+    up = sorted((a, b) for a, bs in arrows.items() for b in bs
+                if a in rank and b in rank and rank[b] > rank[a])
+    return unplaced, up
+
+
+def test_against_layers_sees_an_upward_arrow_and_a_new_package():
+    layers = (("low", {"masst.a", "masst.b"}), ("high", {"masst.c"}))
+    arrows = {"masst.a": {"masst.b", "masst.c"}, "masst.b": set(), "masst.c": {"masst.a"},
+              "masst.new": set()}
+    assert against_layers(arrows, layers) == (["masst.new"], [("masst.a", "masst.c")])
+
+
+def test_layers_name_each_package_once():
+    members = [p for _, ps in LAYERS for p in ps]
+    assert len(members) == len(set(members))
+
+
+def test_packages_import_only_their_layer_or_below():
+    _, edges, where, _ = graph()
+    arrows, behind = package_graph(edges)
+    unplaced, up = against_layers(arrows, LAYERS)
+    assert not unplaced, f"packages in no layer of LAYERS (place them): {unplaced}"
+    layer = {pkg: name for name, members in LAYERS for pkg in members}
+    steps = [f"{a} ({layer[a]}) -> {b} ({layer[b]}): {behind[(a, b)][0]} imports "
+             f"{behind[(a, b)][1]}, line {where[behind[(a, b)]]}" for a, b in up]
+    assert not up, "imports of a higher layer:\n  " + "\n  ".join(steps)

@@ -14,9 +14,9 @@ from masst.errors import (
     UnitError,
     ValidationError,
 )
+from masst.library import reference_airframe
 from masst.parts.biodynamics import PilotKit, SeatedBody, boileau_rakheja, mount_pilot
 from masst.parts.biodynamics.kit import GVI_OUTPUTS
-from masst.parts.builders import reference_airframe
 from masst.parts.modal import REFERENCE_AIRFRAME_FILE
 
 M_FLOOR = 500.0

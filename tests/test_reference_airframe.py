@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from masst.io.modal_tables import load_modal_table
-from masst.parts.builders import reference_airframe
+from masst.library import reference_airframe
 from masst.parts.cbcheck import mass_properties
 from masst.parts.modal import REFERENCE_AIRFRAME_FILE, REFERENCE_AIRFRAME_NODES
 

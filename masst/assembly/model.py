@@ -544,6 +544,7 @@ def _build_component(name: str, spec: dict, params: Mapping[str, float], asm: As
                                                                 asm.parameters, o)
                       for o, v in options.items()}
             try:
+                _read_files(ctype, kwargs)
                 part = ctype.builder()(name=name, **kwargs)
             except MasstError as exc:
                 raise SpecError([asm.source.problem(("components", name), str(exc))]) from None
@@ -574,6 +575,28 @@ def _build_component(name: str, spec: dict, params: Mapping[str, float], asm: As
     if rename and isinstance(part, System):
         part = part.rename(inputs=rename.get("inputs"), outputs=rename.get("outputs"))
     return part
+
+
+def _read_files(ctype, kwargs: dict) -> None:
+    """Replace, in ``kwargs``, the paths of ``ctype``'s file options by the files' content,
+    and add its shipped files: the builders read no files (:mod:`masst.parts.component_type`)."""
+    for spec in ctype.options.values():
+        if spec.reads and spec.kwarg in kwargs:
+            kwargs[spec.kwarg] = _read_file(spec.reads, kwargs[spec.kwarg])
+    if ctype.shipped:
+        from ..data_paths import components_dir
+
+        for kwarg, (kind, inside) in ctype.shipped.items():
+            kwargs[kwarg] = _read_file(kind, components_dir() / inside)
+
+
+def _read_file(kind: str, path):
+    """The content of a component type's file of ``kind`` (the readers of :mod:`masst.io`)."""
+    if kind == "modal_table":
+        from ..io.modal_tables import load_modal_table
+
+        return load_modal_table(path)
+    raise ValidationError(f"component types: no reader for files of kind {kind!r}")
 
 
 def _enter_sub_assembly(fpath: Path, name: str, asm: Assembly):

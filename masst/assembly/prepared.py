@@ -193,7 +193,7 @@ class PreparedAssembly:
             return None   # a name that is not a parameter: let the builder report it
         file_part = None
         if "file" in spec:
-            from ..io.yaml_cache import file_key
+            from ..yaml_cache import file_key
 
             file_part = file_key(Path(spec["_base"]) / spec["file"])
             if file_part is None:

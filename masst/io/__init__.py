@@ -21,8 +21,10 @@ Kinds whose classes are built on this package keep their pair beside the class:
 ``masst.timedomain.save_simulation``/``load_simulation``,
 ``masst.trim.save_family``/``load_family``, ``masst.identify.save_block``/``load_block``.
 Other programs' formats are read and written by ``read_<format>_<kind>`` /
-``write_<format>_<kind>`` (:mod:`.nastran`, :mod:`.uff`). Names load on first use, so
-importing one module of this package does not import the others.
+``write_<format>_<kind>`` (:mod:`.nastran`, :mod:`.uff`), and a comprehensive code's
+rotor matrices by ``read_rotor_matrices`` / ``write_rotor_matrices``
+(:mod:`.rotor_matrices`). Names load on first use, so importing one module of this
+package does not import the others.
 """
 
 _NAMES = {
@@ -33,6 +35,7 @@ _NAMES = {
     "save_modal_table": "modal_tables", "load_modal_table": "modal_tables",
     "save_table_csv": "tables", "save_records_csv": "tables", "save_table_h5": "tables",
     "load_table_h5": "tables", "atomic_path": "atomic",
+    "read_rotor_matrices": "rotor_matrices", "write_rotor_matrices": "rotor_matrices",
 }
 
 __all__ = sorted(_NAMES)

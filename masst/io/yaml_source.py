@@ -101,7 +101,7 @@ def load_located(path: str | Path, text: str | None = None) -> Located:
     """
     if text is not None:  # a document not in a file: nothing to cache
         return _parse_located(path, text)
-    from .yaml_cache import cached
+    from ..yaml_cache import cached
 
     return cached("located", path, _parse_located)
 

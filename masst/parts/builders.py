@@ -5,20 +5,25 @@ docstrings; the YAML layer converts to them) and returns a
 :class:`~masst.Structure` or :class:`~masst.System` named ``name``. They are
 thin: the models themselves live in :mod:`masst.parts.modal`,
 :mod:`masst.parts.rotor`, :mod:`masst.parts.actuator` and
-:mod:`masst.parts.biodynamics`.
+:mod:`masst.parts.biodynamics`. Builders read no files: what a type's files hold
+is read by the assembly layer and passed in (:mod:`masst.parts.component_type`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..core.structure import Structure
 from ..core.system import System
 
-__all__ = ["reference_airframe", "airframe_reference", "airframe_file", "rotor_articulated",
+if TYPE_CHECKING:
+    from .modal import ModalData
+
+__all__ = ["airframe_modes", "rotor_articulated",
            "rotor_heave_coning",
            "swashplate", "actuator_second_order", "pilot_seat", "pilot_legs", "pilot_body",
            "pilot_eye", "pilot_collective", "pilot_cyclic", "rotor_ground_resonance",
@@ -31,64 +36,37 @@ REFERENCE_ROTOR = {"n_blades": 5, "rotor_speed_rpm": 330.0, "blade_mass_kg": 40.
                    "lag_damper_nms_rad": 2.0e3, "flap_spring_nm_rad": 0.0}
 
 
-def reference_airframe(n_modes: int | None = None, damping: float = 0.015, *,
-                       freq_range_hz=None, name: str = "airframe") -> Structure:
-    """The embedded reference airframe: free-free modes of a medium helicopter.
+def airframe_modes(*, modes: ModalData, n_modes: int | None = None, damping: float = 0.015,
+                   f_max_hz: float | None = None, name: str = "airframe") -> Structure:
+    """An airframe from its free-free modes, optionally truncated.
 
-    6 rigid-body modes and the elastic modes up to about 35 Hz of the beam
-    (stick) model built by ``components/airframe/build_reference_airframe.py``,
-    read from ``components/airframe/reference_airframe.h5``.
+    The types ``airframe/reference`` (the shipped reference airframe) and
+    ``airframe/modal_file`` (a modal table file) build with it; the assembly layer
+    reads the table and passes its content in (:mod:`masst.parts.component_type`).
 
     Parameters
     ----------
+    modes : ModalData
+        The modal table.
     n_modes : int, optional
         Keep the first ``n_modes`` (rigid ones included); default all.
     damping : float
         Modal damping ratio of the elastic modes (default 1.5%).
-    freq_range_hz : (float, float), optional
-        Keep only modes in this band.
+    f_max_hz : float, optional
+        Keep the modes up to this frequency (rigid-body modes always).
     name : str
         Component name.
 
-    Returns
-    -------
-    Structure
-        DOFs ``node.x ... node.rz`` of every node; named nodes in
-        :data:`REFERENCE_AIRFRAME_NODES` (``hub``, ``seat``, ``pedal``,
-        ``collective``, ``cyclic``, ``tail_rotor``, ...).
-
     Examples
     --------
-    >>> af = reference_airframe(n_modes=8)
-    >>> af.n_coords, "hub.z" in af.dofs, "seat.z" in af.dofs
-    (8, True, True)
-    """
-    from ..io.modal_tables import load_modal_table
-    from .modal import REFERENCE_AIRFRAME_FILE
-
-    md = load_modal_table(REFERENCE_AIRFRAME_FILE)
-    return md.to_structure(name=name, damping=damping, n_modes=n_modes,
-                           freq_range_hz=freq_range_hz)
-
-
-def airframe_reference(*, n_modes: int | None = None, damping: float = 0.015,
-                       f_max_hz: float | None = None, name: str = "airframe") -> Structure:
-    """The embedded reference airframe (free-free modes), optionally truncated.
-
-    ``f_max_hz`` keeps the modes up to that frequency (rigid-body modes always).
+    >>> from masst.parts.modal import ModalData
+    >>> md = ModalData(freq_hz=[2.0, 5.0], shapes=[[1.0, 0.5]], dofs=["tip.z"])
+    >>> s = airframe_modes(modes=md, f_max_hz=3.0)  # the 2 Hz mode: K = (2 pi 2 Hz)^2 mu
+    >>> s.coords, round(float(s.K[0, 0]), 3)
+    (('mode1',), 157.914)
     """
     band = None if f_max_hz is None else (0.0, float(f_max_hz))
-    return reference_airframe(n_modes=n_modes, damping=damping, freq_range_hz=band, name=name)
-
-
-def airframe_file(*, path: str, n_modes: int | None = None, damping: float = 0.015,
-                  f_max_hz: float | None = None, name: str = "airframe") -> Structure:
-    """An airframe from a modal table file (HDF5/NPZ/CSV layout of docs/structures.md)."""
-    from ..io.modal_tables import load_modal_table
-
-    band = None if f_max_hz is None else (0.0, float(f_max_hz))
-    return load_modal_table(path).to_structure(name=name, damping=damping, n_modes=n_modes,
-                                               freq_range_hz=band)
+    return modes.to_structure(name=name, damping=damping, n_modes=n_modes, freq_range_hz=band)
 
 
 def rotor_articulated(*, n_blades: int = 5, rotor_speed_rpm: float = 330.0,

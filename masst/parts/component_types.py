@@ -17,6 +17,7 @@ True
 
 from __future__ import annotations
 
+from ..data_paths import REFERENCE_AIRFRAME_TABLE
 from .biodynamics.kit import YAML_OPTIONS
 from .component_type import ComponentType, OptionSpec
 
@@ -36,15 +37,16 @@ BUILTIN_TYPES: tuple[ComponentType, ...] = (
          "base": O("base", None, "massless base node (omit: grounded)"),
          "direction": O("direction", None, "DOF component, default z")}),
     ComponentType(
-        "airframe/reference", f"{_B}:airframe_reference",
+        "airframe/reference", f"{_B}:airframe_modes",
         "Reference medium helicopter airframe, free-free modes (components/airframe).",
         {"n_modes": O("n_modes", None, "keep the first n modes (rigid included)"),
          "damping": O("damping", "", "modal damping ratio of the elastic modes"),
-         "f_max": O("f_max_hz", "Hz", "keep the modes up to this frequency")}),
+         "f_max": O("f_max_hz", "Hz", "keep the modes up to this frequency")},
+        shipped={"modes": ("modal_table", REFERENCE_AIRFRAME_TABLE)}),
     ComponentType(
-        "airframe/modal_file", f"{_B}:airframe_file",
+        "airframe/modal_file", f"{_B}:airframe_modes",
         "Airframe modes from a modal table file (HDF5/NPZ/CSV, docs/structures.md).",
-        {"path": O("path", None, "the file"),
+        {"path": O("modes", None, "the file", reads="modal_table"),
          "n_modes": O("n_modes", None, "keep the first n modes"),
          "damping": O("damping", "", "modal damping ratio of the elastic modes"),
          "f_max": O("f_max_hz", "Hz", "keep the modes up to this frequency")}),

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.structure import Structure, split_dof
-from ..data_paths import components_dir
+from ..data_paths import REFERENCE_AIRFRAME_TABLE, components_dir
 from ..errors import DimensionError, ValidationError, unknown_name
 from .cbcheck import rigid_body_modes
 
@@ -38,7 +38,7 @@ __all__ = ["ModalData", "RigidBodyAero", "modal_structure",
 
 #: Shipped reference airframe modal table (built by
 #: ``components/airframe/build_reference_airframe.py``).
-REFERENCE_AIRFRAME_FILE = components_dir() / "airframe" / "reference_airframe.h5"
+REFERENCE_AIRFRAME_FILE = components_dir() / REFERENCE_AIRFRAME_TABLE
 
 #: Named nodes of the reference airframe, with what attaches there.
 REFERENCE_AIRFRAME_NODES = {

@@ -29,7 +29,7 @@ import yaml
 
 from ...data_paths import components_dir
 from ...errors import FileFormatError, UnitError, unknown_name
-from ...io.yaml_cache import SafeLoader, cached
+from ...yaml_cache import SafeLoader, cached
 
 __all__ = ["G0", "PilotTable", "load_table", "pilot_data_dir", "table_names", "to_si"]
 

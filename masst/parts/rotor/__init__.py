@@ -1,4 +1,4 @@
-"""Rotor models: multiblade coordinates, analytic rotors, ground resonance, importers.
+"""Rotor models: multiblade coordinates, analytic rotors, ground resonance, Floquet analysis.
 
 - :mod:`~masst.parts.rotor.mbc`: N-blade multiblade transformation of
   second-order systems and azimuth averaging with a periodicity report.
@@ -9,7 +9,9 @@
   coordinates on a 6-DOF hub node; rotor as a hub-load block.
 - :mod:`~masst.parts.rotor.ground_resonance`: Hammond (1974) lag rotor on a hub.
 - :mod:`~masst.parts.rotor.floquet`: monodromy and Floquet exponents.
-- :mod:`~masst.parts.rotor.importer`: rotor matrices from comprehensive codes.
+
+Rotor matrices from comprehensive codes are read and written by
+:mod:`masst.io.rotor_matrices` (a file format, with the other formats).
 """
 
 from .articulated import articulated_rotor, hub_axes_transform, hub_load_system, swashplate_matrix
@@ -33,7 +35,6 @@ from .heave_coning import (
     heave_coning_system,
     rpm_to_rad_s,
 )
-from .importer import read_rotor_matrices, write_rotor_matrices
 from .mbc import (
     MultibladeModel,
     PeriodicityReport,
@@ -58,5 +59,4 @@ __all__ = [
     "GroundResonanceData", "HAMMOND_1974", "ground_resonance_model", "ground_resonance_rotating",
     "stability_sweep", "GroundResonanceSweep", "coincidence_speeds", "Coincidence",
     "monodromy", "floquet_exponents",
-    "read_rotor_matrices", "write_rotor_matrices",
 ]

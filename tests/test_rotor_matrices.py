@@ -1,4 +1,4 @@
-"""Tests of masst.parts.rotor.importer (rotor matrices from comprehensive codes)."""
+"""Tests of masst.io.rotor_matrices (rotor matrices from comprehensive codes)."""
 
 import json
 
@@ -9,7 +9,8 @@ import scipy.io
 
 from masst import Structure, couple
 from masst.errors import DimensionError, FileFormatError, NameLookupError, ValidationError
-from masst.parts.rotor import Blade, articulated_rotor, read_rotor_matrices, write_rotor_matrices
+from masst.io.rotor_matrices import read_rotor_matrices, write_rotor_matrices
+from masst.parts.rotor import Blade, articulated_rotor
 
 
 @pytest.fixture(scope="module")

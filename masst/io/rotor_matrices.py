@@ -35,9 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ...core.structure import Structure
-from ...errors import DimensionError, FileFormatError, ValidationError, unknown_name
-from ...io.store import atomic_path
+from ..core.structure import Structure
+from ..errors import DimensionError, FileFormatError, ValidationError, unknown_name
+from .atomic import atomic_path
 
 __all__ = ["read_rotor_matrices", "write_rotor_matrices", "ROTOR_FORMAT"]
 
@@ -174,7 +174,7 @@ def read_rotor_matrices(path: str | os.PathLike, *, format: str | None = None,
     --------
     >>> import pathlib, tempfile
     >>> from masst.parts.rotor import articulated_rotor, Blade
-    >>> from masst.parts.rotor import write_rotor_matrices, read_rotor_matrices
+    >>> from masst.io.rotor_matrices import write_rotor_matrices, read_rotor_matrices
     >>> r = articulated_rotor(Blade.uniform(40.0, 6.0, 0.3), n_blades=4, omega=30.0, lock=8.0)
     >>> p = write_rotor_matrices(r, pathlib.Path(tempfile.mkdtemp()) / "rotor.h5",
     ...                          omega=30.0, n_blades=4)
