@@ -212,3 +212,72 @@ def critical_gain_routes_bound(A, B, C, k, D=None, omega=None, route="crossing")
     if omega is None:
         omega = abs(pole.imag)
     return gain_margin_bound(A, B, C, omega, D), pole, d_pole
+
+
+def pencil_eigenvalues_and_bounds(a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Finite eigenvalues of the pencil ``(a, b)`` (QZ) and a bound on each one's error:
+    QZ is backward stable for both matrices (``|da|, |db| <= c n eps |a|, |b|``), so a simple
+    eigenvalue moves by ``kappa_i c n eps (|a| + |lam_i| |b|)`` with
+    ``kappa_i = |y_i| |x_i| / |y_i^H b x_i|`` (first order)."""
+    import scipy.linalg
+
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    lam, yl, xr = scipy.linalg.eig(a, b, left=True, right=True)
+    keep = np.isfinite(lam)
+    yl, xr, lam = yl[:, keep], xr[:, keep], lam[keep]
+    kappa = (np.linalg.norm(yl, axis=0) * np.linalg.norm(xr, axis=0)
+             / np.abs(np.einsum("ij,ik,kj->j", yl.conj(), b, xr)))
+    scale = np.linalg.norm(a, 2) + np.abs(lam) * np.linalg.norm(b, 2)
+    return lam, kappa * C_LAPACK * a.shape[0] * EPS * scale
+
+
+def fit_parameter_bound(result, data_error, x_rtol: float = 1e-13) -> np.ndarray:
+    """Bound on the parameters of a converged ``masst.identify.fit`` of noise-free data.
+
+    The fit minimises ``|sqrt(w) (H(p) - H_data)|``; data (and model evaluations) that err by
+    ``delta_i`` at frequency ``i`` move the minimiser by ``J^+ sqrt(w) delta`` to first order,
+    so ``|dp_k| <= |row_k(J^+)| |sqrt(w) delta|`` with ``J`` the weighted Jacobian (real and
+    imaginary parts stacked). ``x_rtol |p|`` allows for Levenberg-Marquardt stopping at
+    ``xtol = 1e-14`` on its scaled step (ten times that). Returns one bound per parameter.
+    """
+    p = np.asarray(result.params)
+    s = 2j * np.pi * np.asarray(result.freq_hz)
+    sq = np.sqrt(np.asarray(result.weights))
+    Jc = sq[:, None] * result.model.jacobian(p, s)
+    J = np.concatenate([Jc.real, Jc.imag])
+    pinv = np.linalg.pinv(J)
+    delta = np.linalg.norm(sq * np.broadcast_to(data_error, sq.shape))
+    return np.linalg.norm(pinv, axis=1) * delta + x_rtol * np.abs(p)
+
+
+def formula_error(H, n_ops: int = 16) -> np.ndarray:
+    """Rounding bound of a closed-form rational response evaluated in a few dozen
+    operations: ``n_ops eps |H|`` (each operation errs by at most eps relative; the
+    denominators of these low-order forms are far from cancellation in their bands)."""
+    return n_ops * EPS * np.abs(H)
+
+
+def welch_bounds(x, y, fs: float, nperseg: int, noverlap: int,
+                 window) -> tuple[np.ndarray, np.ndarray]:
+    """Rounding bounds on Welch's one-sided ``S_xx`` and ``S_xy`` of ``x``, ``y``, per bin.
+
+    A radix-2/mixed-radix FFT of a record ``r`` errs normwise by at most
+    ``c log2(N) eps |r|_2`` (Higham 2002, Theorem 24.2, ``c = 10`` for its constants and
+    the window and mean removal), and that bounds every bin. A product ``conj(X) Y`` then
+    errs by ``|X| dY + |Y| dX + dX dY``; the average and the density scale add a few eps.
+    ``window`` is the (nperseg,) window array. Returns ``(dSxx, dSxy)`` on ``rfftfreq``.
+    """
+    x, y, window = (np.asarray(v, dtype=float) for v in (x, y, window))
+    step = nperseg - noverlap
+    starts = range(0, x.size - nperseg + 1, step)
+    c = C_LAPACK * np.log2(nperseg) * EPS
+    dxx, dxy = 0.0, 0.0
+    for i in starts:
+        rx = window * (x[i:i + nperseg] - x[i:i + nperseg].mean())
+        ry = window * (y[i:i + nperseg] - y[i:i + nperseg].mean())
+        X, Y = np.fft.rfft(rx), np.fft.rfft(ry)
+        ex, ey = c * np.linalg.norm(rx) * np.sqrt(nperseg), c * np.linalg.norm(ry) * np.sqrt(nperseg)
+        dxx = dxx + 2 * np.abs(X) * ex + ex * ex
+        dxy = dxy + np.abs(X) * ey + np.abs(Y) * ex + ex * ey
+    scale = 2.0 / (fs * len(starts) * np.sum(window ** 2))
+    return dxx * scale * (1 + 8 * EPS), dxy * scale * (1 + 8 * EPS)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, fit_parameter_bound, formula_error, transfer_bound
 
 import masst.library
 from masst.errors import DimensionError, NameLookupError, OutOfRangeError, UnitError, ValidationError
@@ -29,6 +30,14 @@ TABLE2 = {
 FREQ = np.round(np.arange(0.4, 7.0001, 0.1), 10)  # the seed 000 sweep: 0.4-7.0 Hz
 
 
+def _block_error(name):
+    """Solve bound of the library block's FRF at FREQ (the noise-free fit data) plus the
+    rounding of the model's own formula."""
+    blk = masst.library.get(f"bdft/seed000/{name}")
+    H = np.array([blk.evaluate(2j * np.pi * f)[0, 0] for f in FREQ])
+    return transfer_bound(blk.A, blk.B, blk.C, 2j * np.pi * FREQ, blk.D) + formula_error(H)
+
+
 def _library_frf(name):
     blk = masst.library.get(f"bdft/seed000/{name}")
     H = np.array([blk.evaluate(2j * np.pi * f)[0, 0] for f in FREQ])
@@ -41,11 +50,16 @@ def test_seed000_fit_returns_table2(name):
     r = fit(_library_frf(name), "seed000")
     p1, p2, z, g = TABLE2[name]
     got = r.params
-    # reference: seed 000 Table 2 itself (the library block's FRF is its formula)
+    # reference: seed 000 Table 2 itself (the library block's FRF is its formula); tolerance:
+    # the data's rounding carried through the least-squares problem (fit_parameter_bound)
+    d_p = fit_parameter_bound(r, _block_error(name))
     for (re, im), want in (((0, 1), p1), ((2, 3), p2), ((4, 5), z)):
-        assert abs(complex(got[re], got[im]) - want) <= 1e-6 * abs(want)
-    assert got[6] == pytest.approx(g, rel=1e-6)
-    assert r.vaf_percent == pytest.approx(100.0, abs=1e-9)
+        assert abs(complex(got[re], got[im]) - want) <= np.hypot(d_p[re], d_p[im]) + 4 * EPS * abs(want)
+    assert_within(got[6], g, d_p[6] + 4 * EPS * abs(g), "G")
+    # VAF = 100 (1 - |r|^2 / |H|^2): the residual is at most the data's rounding
+    H = r.H_data
+    rel2 = np.sum(r.weights * _block_error(name) ** 2) / np.sum(r.weights * np.abs(H) ** 2)
+    assert_within(r.vaf_percent, 100.0, 100 * (4 * rel2 + 8 * EPS), "VAF")
     assert r.system.output_units == ("%",)
 
 
@@ -53,7 +67,9 @@ def test_seed000_fit_from_a_distant_start():
     p1, p2, z, g = TABLE2["pilot2-50pct"]
     x0 = Seed000.from_poles(p1 * 1.15, p2 * 0.9, z * 1.1, g * 0.7)
     r = fit(_library_frf("pilot2-50pct"), Seed000(), x0=x0)
-    np.testing.assert_allclose(r.params, Seed000.from_poles(p1, p2, z, g), rtol=1e-6)
+    want = Seed000.from_poles(p1, p2, z, g)
+    assert_within(r.params, want, fit_parameter_bound(r, _block_error("pilot2-50pct"))
+                  + 4 * EPS * np.abs(want), "parameters from a distant start")
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +98,8 @@ def test_synthetic_seed001_parameters_recovered_within_their_uncertainty(np01):
     assert pub["mu"][2] == "deg/g" and abs(pub["mu"][0] + 10.95) < 3 * pub["mu"][1]
     assert abs(pub["w0"][0] - 2.42) < 3 * pub["w0"][1]
     assert r.success and r.identifiable and r.vaf_percent > 99
-    assert r.kappa == pytest.approx(35 / 18, rel=1e-9)
+    # Hann bin correlation 35/18 from sums over the 2560-sample window: rounding <= N eps
+    assert r.kappa == pytest.approx(35 / 18, rel=2560 * EPS)
 
 
 def test_uncertainties_are_calibrated(np01):
@@ -98,6 +115,7 @@ def test_uncertainties_are_calibrated(np01):
     # benchmarks/identify_uncertainty.py gives 0.82-1.07 (docs/identify.md)
     std = Z.std(axis=0, ddof=1)
     assert np.all((std > 0.6) & (std < 1.4)), std
+    # the mean of 24 N(0, 1) has standard deviation 1/sqrt(24) = 0.2: 1.0 is 4.9 of them
     assert np.all(np.abs(Z.mean(axis=0)) < 1.0)
 
 
@@ -141,10 +159,17 @@ def test_covariance_of_a_linear_model_matches_weighted_least_squares():
     res = y - A @ x
     s2 = (w * res) @ res / (80 - 2)
     cov = s2 * np.linalg.inv(AtW @ A)  # kappa = 1 for a given response
-    np.testing.assert_allclose(r.params, x, rtol=1e-10)
-    np.testing.assert_allclose(r.cov, cov, rtol=1e-8)
-    np.testing.assert_allclose(np.diag(r.corr), 1.0, rtol=1e-12)
-    assert r.dof == 78 and r.s2 == pytest.approx(s2, rel=1e-10)
+    # tolerances: a linear least-squares solution is determined to cond(A) eps |x| (normal
+    # equations: cond(A)^2 eps) plus, for the residual-based s2 and cov, the residual's
+    # condition (Higham 2002, section 20.1); LM converges to the same minimiser to its xtol
+    cond = np.linalg.cond(np.sqrt(w)[:, None] * A)
+    tol_x = 10 * cond ** 2 * EPS + 1e-13
+    assert_within(r.params, x, tol_x * np.abs(x), "linear least-squares parameters")
+    tol_s2 = 10 * cond * EPS * np.linalg.norm(y) / np.sqrt((w * res) @ res) + 2 * tol_x
+    assert_within(r.s2, s2, tol_s2 * s2, "s2")
+    assert_within(r.cov, cov, (tol_s2 + 10 * cond ** 2 * EPS) * np.abs(cov), "covariance")
+    assert_within(np.diag(r.corr), 1.0, 4 * EPS, "correlation diagonal")   # c / sqrt(c c)
+    assert r.dof == 78
 
 
 def test_mayo_and_rational_recover_exact_forms():
@@ -152,14 +177,16 @@ def test_mayo_and_rational_recover_exact_forms():
     m = Mayo()
     pm = m.from_polynomial(5.19, 13.7, 452.3)  # Mayo ectomorphic (recalled)
     r = fit(FRFEstimate.from_response(f, m.response(pm, f)), m)
-    np.testing.assert_allclose(r.params, pm, rtol=1e-9)
+    # noise-free data from the model's own formula: its rounding through the fit
+    assert_within(r.params, pm, fit_parameter_bound(r, 2 * formula_error(r.H_data)), "Mayo")
     s1 = Seed001()
     p = s1.from_published(-21.70, 0.15, 0.34, 2.56)  # NP-01 run 3
     mu, tz, xi, w0 = p
     rr = fit(FRFEstimate.from_response(f, s1.response(p, f)), "rational:1/2+integrator")
     # closed form: mu (1 + Tz s) w0^2 / (s (s^2 + 2 xi w0 s + w0^2))
-    np.testing.assert_allclose(rr.params, [mu * w0 ** 2, mu * w0 ** 2 * tz, w0 ** 2,
-                                           2 * xi * w0], rtol=1e-8)
+    want = np.array([mu * w0 ** 2, mu * w0 ** 2 * tz, w0 ** 2, 2 * xi * w0])
+    assert_within(rr.params, want, fit_parameter_bound(rr, 2 * formula_error(rr.H_data))
+                  + 4 * EPS * np.abs(want), "rational")
     assert rr.param_names == ("b0", "b1", "a0", "a1")
 
 
@@ -175,14 +202,21 @@ def test_fit_result_and_block_provenance(np01):
     assert meta["model"] == "seed001" and meta["frf"]["estimator"] == "H1"
     assert meta["frf"]["n_averages"] == 11 and meta["test"] == "synthetic NP-01"
     assert meta["parameters"]["mu"]["published_unit"] == "deg/g"
-    assert meta["parameters"]["w0"]["published_value"] == pytest.approx(r.params[3] / (2 * np.pi))
+    # published w0 in Hz: one multiplication by 1/(2 pi)
+    assert meta["parameters"]["w0"]["published_value"] == pytest.approx(r.params[3] / (2 * np.pi),
+                                                                        rel=2 * EPS)
     # the block's response is the fitted formula
     for fk in (0.5, 2.4, 7.5):
-        assert sys_.evaluate(2j * np.pi * fk)[0, 0] == pytest.approx(r.evaluate([fk])[0],
-                                                                     rel=1e-12)
+        s = 2j * np.pi * fk
+        want = r.evaluate([fk])[0]
+        assert_within(sys_.evaluate(s)[0, 0], want,
+                      transfer_bound(sys_.A, sys_.B, sys_.C, s, sys_.D)[0] + formula_error(want),
+                      "block vs formula")
     rows = r.table()
     assert [row["name"] for row in rows] == ["mu", "Tz", "xi", "w0"]
-    assert rows[0]["published_value"] == pytest.approx(r.params[0] * 561.8796562, rel=1e-9)
+    # deg/g per rad/(m/s^2) = (180/pi) 9.80665 = 561.87965616...; the constant is printed
+    # to 10 digits (half a unit in the last: 5e-8 / 561.9 = 9e-11 relative)
+    assert rows[0]["published_value"] == pytest.approx(r.params[0] * 561.8796562, rel=1e-10)
     assert set(r.parameters) == set(r.uncertainties) == {"mu", "Tz", "xi", "w0"}
     assert 0 < r.cifer_cost < 100 and 0 < r.rel_error < 0.1  # Tischler: J < 100 is good
 
@@ -229,5 +263,5 @@ def test_x0_mapping_is_used():
     pm = m.from_polynomial(4.02, 13.31, 555.4)
     e = FRFEstimate.from_response(f, m.response(pm, f))
     r = fit(e, m, x0={"b1": 3.0, "w": 20.0, "zeta": 0.2})
-    np.testing.assert_allclose(r.x0, [3.0, 20.0, 0.2])
-    np.testing.assert_allclose(r.params, pm, rtol=1e-9)
+    np.testing.assert_array_equal(r.x0, [3.0, 20.0, 0.2])   # the mapping, as given
+    assert_within(r.params, pm, fit_parameter_bound(r, 2 * formula_error(r.H_data)), "Mayo")

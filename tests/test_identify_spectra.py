@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.signal
+from error_bounds import EPS, assert_within, welch_bounds
 
 from masst.errors import (
     DimensionError,
@@ -13,6 +14,16 @@ from masst.errors import (
 )
 from masst.identify import FRFEstimate, Seed001, TimeSeries, frf, synthetic_run
 from masst.identify.spectra import window_bin_correlation
+
+
+def _hann(n):
+    return 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)  # periodic Hann
+
+
+def _ratio_bound(num, den, d_num, d_den):
+    """Bound on ``num / den`` from bounds on each (first order, plus the division)."""
+    q = np.abs(num / den)
+    return q * (d_num / np.abs(num) + d_den / np.abs(den) + 2 * EPS)
 
 FS = 256.0
 
@@ -57,11 +68,14 @@ def test_spectra_match_a_welch_written_out_with_numpy():
     e = frf(FS, x, y, record_s=2.0, overlap=0.5, band_hz=None)
     f, Sxx, Sxy, nseg = _welch_by_hand(x, y, FS, 512, 256)
     keep = f > 0
-    # reference: Welch's method written out above (rfft, periodic Hann, mean removal)
-    np.testing.assert_allclose(e.freq_hz, f[keep], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(e.Sxx, Sxx[keep], rtol=1e-10)
-    np.testing.assert_allclose(e.Sxy[0], Sxy[keep], rtol=1e-10, atol=1e-14)
-    np.testing.assert_allclose(e.H[0], Sxy[keep] / Sxx[keep], rtol=1e-10)
+    # reference: Welch's method written out above (rfft, periodic Hann, mean removal);
+    # tolerances: the FFT rounding bound of each side (welch_bounds), twice
+    d_xx, d_xy = (2 * d[keep] for d in welch_bounds(x, y, FS, 512, 256, _hann(512)))
+    assert_within(e.freq_hz, f[keep], 4 * EPS * f[keep], "frequencies")   # k fs / n
+    assert_within(e.Sxx, Sxx[keep], d_xx, "Sxx")
+    assert_within(e.Sxy[0], Sxy[keep], d_xy, "Sxy")
+    assert_within(e.H[0], Sxy[keep] / Sxx[keep], _ratio_bound(Sxy[keep], Sxx[keep], d_xy, d_xx),
+                  "H1")
     assert e.n_averages == nseg == 18
     # record/overlap bookkeeping: (5000 - 256) // 256 records
     assert e.n_averages_runs == (18,)
@@ -72,16 +86,28 @@ def test_gain_is_recovered_exactly_with_unit_coherence():
     x = rng.standard_normal(4096)
     e = frf(FS, x, np.stack([-3 * x, 0.5 * x], 1), record_s=1.0, band_hz=(2.0, 50.0),
             output_names=["a", "b"])
-    # closed form: y = k x gives H = k and gamma^2 = 1 at every frequency
-    np.testing.assert_allclose(e.H[0], -3.0, rtol=1e-12)
-    np.testing.assert_allclose(e.H[1], 0.5, rtol=1e-12)
-    np.testing.assert_allclose(e.coherence, 1.0, rtol=1e-12)
+    # closed form: y = k x gives H = k and gamma^2 = 1 at every frequency, to the FFT
+    # rounding of Sxy and Sxx (welch_bounds; Syy likewise for the coherence)
+    f = np.fft.rfftfreq(256, 1 / FS)
+    band = (f >= 2.0) & (f <= 50.0)
+    d_xx, _ = welch_bounds(x, x, FS, 256, 128, _hann(256))
+    Sxx = e.Sxx                                    # in the band already
+    for row, k in ((0, -3.0), (1, 0.5)):
+        _, d_xy = welch_bounds(x, k * x, FS, 256, 128, _hann(256))
+        rel = (d_xy[band] / (abs(k) * Sxx) + d_xx[band] / Sxx + 2 * EPS)
+        assert_within(e.H[row], k, abs(k) * rel, f"H = {k}")
+        # |Sxy|^2 / (Sxx Syy): twice Sxy's and once each of Sxx's and Syy's relative bounds
+        assert_within(e.coherence[row], 1.0, 2 * rel + 2 * d_xx[band] / Sxx + 4 * EPS,
+                      "coherence")
     assert e.freq_hz[0] == 2.0 and e.freq_hz[-1] == 50.0
     b = e.select("b")
     assert b.outputs == ("b",) and b.H.shape == (1, e.freq_hz.size)
-    np.testing.assert_allclose(e.select(1).H, b.H)
+    np.testing.assert_array_equal(e.select(1).H, b.H)   # a selection: the same numbers
     e2 = frf(FS, x, -3 * x, record_s=1.0, band_hz=(2.0, 50.0), estimator="H2")
-    np.testing.assert_allclose(e2.H[0], -3.0, rtol=1e-12)  # H2 = H1 without noise
+    _, d_xy = welch_bounds(x, -3 * x, FS, 256, 128, _hann(256))
+    d_yy, _ = welch_bounds(-3 * x, -3 * x, FS, 256, 128, _hann(256))
+    rel = d_yy[band] / (9 * Sxx) + d_xy[band] / (3 * Sxx) + 2 * EPS   # H2 = Syy / Syx
+    assert_within(e2.H[0], -3.0, 3 * rel, "H2")  # H2 = H1 without noise
 
 
 def test_noise_free_estimate_follows_the_block(seed001_block, clean_runs):
@@ -117,9 +143,17 @@ def test_runs_average_spectra_not_frfs(clean_runs):
     # reference: the pooled Welch average, spectra weighted by their record counts
     Sxx = (n1 * e1.Sxx + n2 * e2.Sxx) / (n1 + n2)
     Sxy = (n1 * e1.Sxy + n2 * e2.Sxy) / (n1 + n2)
-    np.testing.assert_allclose(e.H, Sxy / Sxx, rtol=1e-12)
-    np.testing.assert_allclose(e.H_runs[0], e1.H, rtol=1e-12)
-    np.testing.assert_allclose(e.H_runs[1], e2.H, rtol=1e-12)
+    # the same records' spectra summed in another order: n eps times the sum of |terms|,
+    # and sum |X_k||Y_k| <= sqrt(Sxx Syy) (Cauchy-Schwarz): relative 2 n eps / sqrt(coh)
+    rel = 2 * (n1 + n2) * EPS * (1 / np.sqrt(e.coherence) + 1) + 4 * EPS
+    assert_within(e.H, Sxy / Sxx, rel * np.abs(e.H), "pooled H")
+    # each run's own estimate, as alone (the FFTs batched differently: both FFT bounds)
+    f = np.fft.rfftfreq(2560, 1 / FS)
+    band = (f >= 0.5) & (f <= 7.5)
+    for k, (ts, ek) in enumerate(((runs[0], e1), (short, e2))):
+        d_xx, d_xy = welch_bounds(ts["seat_az"], ts["collective"], FS, 2560, 1280, _hann(2560))
+        assert_within(e.H_runs[k], ek.H,
+                      2 * _ratio_bound(ek.Sxy[0], ek.Sxx, d_xy[band], d_xx[band]), "run's H")
     assert not np.allclose(e.H, 0.5 * (e1.H + e2.H), rtol=1e-6)
 
 
@@ -161,7 +195,8 @@ def test_h1_unbiased_and_h2_biased_under_output_noise(seed001_block, response_rm
     mean2, _ = _weighted_mean_ratio(e2.H[0], H * bias2, e1)
     assert abs(mean2) < 0.1  # the predicted bias explains it within 10 %
     # gamma^2 = |H1 / H2| holds exactly for the estimates
-    np.testing.assert_allclose(np.abs(e1.H / e2.H), e1.coherence, rtol=1e-10)
+    # (|Sxy|^2 / (Sxx Syy) either way: a handful of roundings)
+    np.testing.assert_allclose(np.abs(e1.H / e2.H), e1.coherence, rtol=16 * EPS)
 
 
 def test_h2_unbiased_and_h1_biased_under_input_noise(seed001_block):
@@ -207,8 +242,17 @@ def test_linear_detrend_removes_a_drifting_output_exactly(clean_runs):
                        ["m/s^2", "rad"])
     e_d = frf(drifted, "a", "y", detrend="linear")
     e_c = frf(clean, "a", "y", detrend="linear")
-    # reference: linear detrending of each record is linear and removes ramps exactly
-    np.testing.assert_allclose(e_d.H, e_c.H, rtol=1e-9)
+    # reference: linear detrending of each record is linear and removes ramps exactly; to
+    # the FFT rounding of each side (the records' norms, ramp included, bound the detrend's
+    # own rounding too)
+    n = int(round(10.0 * r.fs_hz))
+    f = np.fft.rfftfreq(n, 1 / r.fs_hz)
+    band = (f >= 0.5) & (f <= 7.5)
+    bound = 0.0
+    for ts in (drifted, clean):
+        d_xx, d_xy = welch_bounds(ts["a"], ts["y"], r.fs_hz, n, n // 2, _hann(n))
+        bound = bound + _ratio_bound(e_c.Sxy[0], e_c.Sxx, d_xy[band], d_xx[band])
+    assert_within(e_d.H[0], e_c.H[0], bound, "detrended H")
     e_const = frf(drifted, "a", "y", detrend="constant")
     assert np.max(np.abs(e_const.H[0] / e_c.H[0] - 1)) > 1e-3  # the ramp leaks in
 
@@ -219,27 +263,33 @@ def test_time_vector_and_run_lists():
     t1, t2 = np.arange(2048) / FS, 5.0 + np.arange(3000) / FS
     e = frf([t1, t2], [x1, x2], [2 * x1, 2 * x2], record_s=1.0, band_hz=(1, 20),
             runs=["a", "b"], input_unit="m/s^2", output_units="rad")
-    np.testing.assert_allclose(e.H, 2.0, rtol=1e-12)
-    assert e.fs_hz == pytest.approx(FS, rel=1e-12) and e.runs == ("a", "b")
+    # y = 2 x: every rounding scales by 2 exactly; conj(X) Y vs |X|^2 and the division
+    np.testing.assert_allclose(e.H, 2.0, rtol=8 * EPS)
+    # fs from the least-squares slope of t: dot products of 3000 terms, n eps each
+    assert e.fs_hz == pytest.approx(FS, rel=2 * 3000 * EPS) and e.runs == ("a", "b")
     assert e.output_units == ("rad",)
 
 
 def test_window_bin_correlation_closed_forms():
     # periodic Hann: sum w^2 = 3N/8, sum w^4 = 35N/128 -> kappa = 35/18
-    assert window_bin_correlation("hann", 2560) == pytest.approx(35 / 18, rel=1e-12)
-    assert window_bin_correlation("boxcar", 100) == pytest.approx(1.0, rel=1e-12)
+    # (sums of N terms: N eps relative)
+    assert window_bin_correlation("hann", 2560) == pytest.approx(35 / 18, rel=2560 * EPS)
+    assert window_bin_correlation("boxcar", 100) == pytest.approx(1.0, rel=100 * EPS)
 
 
 def test_variance_and_random_error_formulas():
     e = FRFEstimate.from_response([1.0, 2.0, 3.0], [2.0, 1j, 1.0], coherence=[0.5, 0.9, 0.0],
                                   n_averages=10)
     # Bendat & Piersol Eq. 9.73 / 9.90 evaluated by hand
+    # (a handful of roundings each: 8 eps)
     np.testing.assert_allclose(e.random_error()[0, :2],
-                               [np.sqrt(0.5) / np.sqrt(0.5 * 20), np.sqrt(0.1) / np.sqrt(0.9 * 20)])
-    np.testing.assert_allclose(e.variance()[0, :2], [0.5 * 4 / (20 * 0.5), 0.1 / (20 * 0.9)])
+                               [np.sqrt(0.5) / np.sqrt(0.5 * 20), np.sqrt(0.1) / np.sqrt(0.9 * 20)],
+                               rtol=8 * EPS)
+    np.testing.assert_allclose(e.variance()[0, :2], [0.5 * 4 / (20 * 0.5), 0.1 / (20 * 0.9)],
+                               rtol=8 * EPS)
     assert np.isinf(e.variance()[0, 2]) and np.isinf(e.random_error()[0, 2])
-    np.testing.assert_allclose(e.phase_deg[0, :2], [0.0, 90.0])
-    np.testing.assert_allclose(e.magnitude[0], [2.0, 1.0, 1.0])
+    np.testing.assert_allclose(e.phase_deg[0, :2], [0.0, 90.0], rtol=4 * EPS)   # atan2, 180/pi
+    np.testing.assert_array_equal(e.magnitude[0], [2.0, 1.0, 1.0])              # |2|, |j|, |1|
 
 
 @pytest.mark.parametrize("kwargs, exc, match", [
@@ -308,5 +358,7 @@ def test_welch_reference_is_scipy_welch_for_the_input_spectrum():
     e = frf(FS, x, x, record_s=1.0, overlap=0.25, band_hz=None, window="hamming")
     # reference: scipy.signal.welch with the same settings
     f, pxx = scipy.signal.welch(x, fs=FS, window="hamming", nperseg=256, noverlap=64)
-    np.testing.assert_allclose(e.Sxx, pxx[f > 0], rtol=1e-12)
+    # (the FFT rounding bound of each side)
+    d_xx, _ = welch_bounds(x, x, FS, 256, 64, scipy.signal.get_window("hamming", 256))
+    assert_within(e.Sxx, pxx[f > 0], 2 * d_xx[f > 0], "Sxx")
     assert e.overlap == 0.25 and e.window == "hamming"

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, pencil_eigenvalues_and_bounds
 
 from masst import Structure, System
 from masst.errors import (
@@ -264,7 +265,13 @@ def test_model_eigenvalues_of_structure_match_first_order_poles():
     # reference: eigenvalues of the first-order A of Structure.to_system
     got, ref = model_eigenvalues(s), s.to_system().poles()
     dist = np.abs(got[:, None] - ref[None, :])
-    assert len(got) == 4 and dist.min(axis=0).max() < 1e-12 and dist.min(axis=1).max() < 1e-12
+    # each within its own bound: QZ on the pencil, Wilkinson on A = [[0, I], [-M^-1 K, ...]]
+    I, Z = np.eye(2), np.zeros((2, 2))
+    _, b_qz = pencil_eigenvalues_and_bounds(np.block([[Z, I], [-s.K, -s.C]]),
+                                            np.block([[I, Z], [Z, s.M]]))
+    _, b_a = eigenvalues_and_bounds(s.to_system().A)
+    tol = b_qz.max() + b_a.max()
+    assert len(got) == 4 and dist.min(axis=0).max() <= tol and dist.min(axis=1).max() <= tol
 
 
 def test_match_eigenvalues_follows_a_crossing():
@@ -276,11 +283,15 @@ def test_match_eigenvalues_follows_a_crossing():
 
 
 def test_smooth_family_is_continuous():
-    rep = grid_family(9).continuity()
+    fam = grid_family(9)
+    rep = fam.continuity()
     assert rep.ok and rep.messages == () and "0 flagged" in str(rep)
-    # reference: d|lambda|/dV = 0.1 rad/s per m/s for w = 10 + 0.1 V, uniform grid: every ratio 1
-    assert np.allclose(rep.jump_ratio, 1.0, rtol=1e-9)
-    assert np.allclose(rep.max_jump, 0.1 * 5.0, rtol=1e-9)
+    # reference: d|lambda|/dV = 0.1 rad/s per m/s for w = 10 + 0.1 V, uniform grid: every ratio 1;
+    # a jump is a difference of two eigenvalues, each within its Wilkinson bound d
+    d = max(eigenvalues_and_bounds(fam.model(i).A)[1].max() for i in range(9))
+    jump = 0.1 * 5.0
+    assert_within(rep.max_jump, jump, 2 * d + 4 * EPS * jump, "max jump")
+    assert_within(rep.jump_ratio, 1.0, 2 * (2 * d + 4 * EPS * jump) / jump, "jump ratio")
     assert np.all(np.isnan(rep.coord_mac_min))
 
 
@@ -289,9 +300,11 @@ def test_planted_discontinuity_is_flagged_on_both_edges():
     fam = ModelFamily.from_grid([V], [np.arange(8.0) * 5], [osc211(x) for x in w], name="jump")
     rep = eigenvalue_continuity(fam)
     assert rep.edges[rep.flagged].tolist() == [[3, 4], [4, 5]]
-    # reference: |d lambda| = |w_4 - w_3| = 18.5 rad/s (same damping ratio), median 0.5 rad/s
-    assert rep.max_jump[3] == pytest.approx(18.5, rel=1e-9)
-    assert rep.jump_ratio[3] == pytest.approx(18.5 / 0.5, rel=1e-9)
+    # reference: |d lambda| = |w_4 - w_3| = 18.5 rad/s (same damping ratio), median 0.5 rad/s;
+    # tolerances from the eigenvalues' Wilkinson bounds (two per jump)
+    d = 2 * max(eigenvalues_and_bounds(fam.model(i).A)[1].max() for i in range(8)) + 64 * EPS
+    assert_within(rep.max_jump[3], 18.5, d, "planted jump")
+    assert_within(rep.jump_ratio[3], 18.5 / 0.5, (d + 37 * d) / 0.5, "planted jump ratio")
     assert "point 3 (airspeed=15 m/s) -> point 4 (airspeed=20 m/s)" in rep.messages[0]
     assert "along 'airspeed'" in rep.messages[0]
 
@@ -315,6 +328,7 @@ def test_swapped_coordinates_show_in_coordinate_mac():
                                  modal(5.3, 9, True)])
     rep = fam.continuity()
     # reference: MAC of orthogonal shapes is 0 on the swapped edge, 1 elsewhere
-    assert rep.coord_mac_min.tolist() == pytest.approx([1.0, 0.0, 1.0], abs=1e-12)
+    # (MAC |a.b|^2 / (|a|^2 |b|^2) of 2-vectors: rounding ~ 8 eps)
+    assert rep.coord_mac_min.tolist() == pytest.approx([1.0, 0.0, 1.0], abs=16 * EPS)
     assert rep.edges[rep.flagged].tolist() == [[1, 2]]
     assert "track_modes" in rep.messages[0]
