@@ -307,3 +307,17 @@ def test_packages_import_only_their_layer_or_below():
     steps = [f"{a} ({layer[a]}) -> {b} ({layer[b]}): {behind[(a, b)][0]} imports "
              f"{behind[(a, b)][1]}, line {where[behind[(a, b)]]}" for a, b in up]
     assert not up, "imports of a higher layer:\n  " + "\n  ".join(steps)
+
+
+def test_the_architecture_figure_draws_these_layers():
+    """``tools/draw_architecture.py`` (the figure of docs/architecture.md) shows LAYERS."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "draw_architecture", ROOT.parent / "tools" / "draw_architecture.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    drawn = [{n.strip() for n in names.replace("\n", ",").split(",")} - {""} for names in tool.LAYERS]
+    ours = [{p.removeprefix("masst.") for p in members if p != "masst"}
+            for _, members in reversed(LAYERS)]
+    assert drawn == ours
