@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,23 @@ def test_shared_prepared_assembly_serves_the_variants_of_one_file(reference):
     assert variant is not reference and shared_prepared(variant) is shared_prepared(reference)
     _same(shared_prepared(reference).build(variant, rotor_speed=1.01 * omega),
           variant.build(rotor_speed=1.01 * omega))
+
+
+def test_cases_differing_in_a_signal_block_share_the_coupled_structures(reference):
+    """A pilot swapped (a signal block): the structures are coupled once, and both
+    models are those of fresh builds, bit for bit."""
+    prep = PreparedAssembly(reference)
+    omega = reference.parameters["rotor_speed"].value
+    ecto = reference.with_component_type("collective", "pilot/collective")
+    spec = dict(ecto.component_specs["collective"])
+    spec["options"] = {**spec["options"], "feedthrough": "mayo/ectomorphic"}
+    ecto = dataclasses.replace(ecto, component_specs={**ecto.component_specs,
+                                                      "collective": spec})
+    for params in ({}, {"rotor_speed": 1.02 * omega, "cushion_stiffness": 30e3}):
+        before = prep.stats["coupled_reused"]
+        meso_model = prep.build(**params)
+        ecto_model = prep.build(ecto, **params)
+        assert prep.stats["coupled_reused"] == before + 1
+        _same(meso_model, reference.build(**params))
+        _same(ecto_model, ecto.build(**params))
+        assert not np.array_equal(meso_model.A, ecto_model.A)

@@ -69,6 +69,17 @@ def test_modes_are_plausible(model):
     assert all(p.real < 1e-6 for p in model.poles())
 
 
+def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
+    # invariant: the band filter keeps the whole table's rows in the bands, unchanged
+    # (the operating band asks only for those)
+    whole = modes_table(model, f_max_hz=60.0)
+    bands = [(2.0, 3.5), (26.0, 29.0), (53.0, 57.0)]
+    inside = [r for r in whole if any(lo <= r.freq_hz <= hi for lo, hi in bands)]
+    assert len(inside) >= 3
+    assert modes_table(model, f_max_hz=60.0, bands=bands) == inside
+    assert modes_table(model, f_max_hz=60.0, bands=[]) == []
+
+
 def test_nb_rev_levels_are_credible(asm, gvi_run):
     nb = gvi_run.nb_rev
     assert nb.freq_hz == pytest.approx(5 * 330 / 60, rel=1e-12)  # 27.5 Hz

@@ -216,6 +216,39 @@ def test_few_frequencies_on_large_model_choose_hessenberg():
     assert fr.method.startswith("hessenberg (cost model: 2 frequencies for 200 states")
 
 
+def test_few_frequency_decomposition_is_shared_by_selections_of_one_model():
+    # reference: a fresh decomposition of the same model (a copy of A), bit for bit
+    import gc
+
+    from masst.sweep import plan as sweep_plan
+
+    sys = modal_system(150, 3, 4, seed=5)
+    copy = sys.replace(A=np.array(sys.A))
+    f = np.array([3.0, 7.5])
+    made = []
+    real = sweep_plan._factors.HessenbergFactors
+
+    def counted(bal):
+        made.append(bal)
+        return real(bal)
+
+    sweep_plan._factors.HessenbergFactors = counted
+    try:
+        first = [frequency_response(sys, f, inputs=[u]) for u in sys.inputs]
+        fresh = [frequency_response(copy, f, inputs=[u]) for u in sys.inputs]
+        assert len(made) == 2    # one per state matrix
+        for a, b in zip(first, fresh, strict=True):
+            assert a.method.startswith("hessenberg") and a.method == b.method
+            assert a.response.tobytes() == b.response.tobytes()
+        key = id(sys.A)
+        assert key in sweep_plan._HESSENBERG
+        del sys, first
+        gc.collect()   # the decomposition goes with its matrix
+        assert key not in sweep_plan._HESSENBERG
+    finally:
+        sweep_plan._factors.HessenbergFactors = real
+
+
 def test_structure_first_order_form_chooses_modal2():
     sys = free_chain(4).to_system(inputs=["m0.z:force"], outputs=["m3.z:acc", "m1.z:disp"])
     freq = np.array([0.1, 1.0, 3.3, 10.0])

@@ -53,7 +53,8 @@ class ModeRow:
     motion: str = ""
 
 
-def modes_table(model: System, f_max_hz: float | None = None) -> list[ModeRow]:
+def modes_table(model: System, f_max_hz: float | None = None, *,
+                bands=None) -> list[ModeRow]:
     """Modes of the assembled model with the component that dominates each.
 
     Dominance is measured by participation factors ``p_ki = |w_ik v_ki|`` (left
@@ -61,6 +62,10 @@ def modes_table(model: System, f_max_hz: float | None = None) -> list[ModeRow]:
     units or scaling of the states, summed over each component's states. State
     names are ``block.state``; the mechanical block's are ``mech.component.coord``.
     One row per complex-conjugate pair (the upper one) and per real pole.
+
+    ``bands``, a sequence of ``(lo, hi)`` in Hz, keeps only the rows whose
+    frequency lies in one of the closed intervals: the rows kept are those of the
+    whole table, and the others' participation and labels are not worked out.
     """
     import scipy.linalg
 
@@ -82,6 +87,9 @@ def modes_table(model: System, f_max_hz: float | None = None) -> list[ModeRow]:
             groups[-1].append(k)
         else:
             groups.append([k])
+    if bands is not None:   # the rows' freq_hz, as below
+        groups = [g for g in groups
+                  if any(lo <= float(abs(lam[g[0]]) / (2 * np.pi)) <= hi for lo, hi in bands)]
     from ..mode_labels import motion_label, state_kinds
 
     comp_meta = dict(model.metadata.get("components") or {})

@@ -113,7 +113,9 @@ def operating_band(asm, model, harmonic, unit_indices, load_indices, modes) -> O
         Per-unit indices of a model at one frequency.
     load_indices : callable ``(model, rotor_hz) -> HarmonicGVIResult``
         Indices under the hub loads at a rotor speed (rev/s).
-    modes : callable ``(model, f_max_hz) -> list of ModeRow``
+    modes : callable ``(model, f_max_hz, bands=[(lo, hi), ...]) -> list of ModeRow``
+        The modes up to ``f_max_hz``; those outside the bands (Hz) may be left out
+        (:func:`masst.analyses.modes.modes_table`).
 
     Returns
     -------
@@ -145,16 +147,17 @@ def operating_band(asm, model, harmonic, unit_indices, load_indices, modes) -> O
     harmonics = sorted({nb.n_blades} | set(() if harmonic is None else
                                            (int(k) for k in harmonic.harmonics)))
     f_top = max(harmonics) * speeds.max() / (2 * np.pi)
+    bands = [(k * speeds.min() / (2 * np.pi), k * speeds.max() / (2 * np.pi)) for k in harmonics]
     flagged = []
     from ..core.blas import single_blas_thread
 
     with single_blas_thread():   # one small eigenproblem: BLAS threads only contend
-        rows = modes(model, 1.01 * f_top)
+        rows = modes(model, 1.01 * f_top, bands=bands)   # only the rows in a band
     for row in rows:
         if not row.oscillatory:
             continue
-        for k in harmonics:
-            if k * speeds.min() / (2 * np.pi) <= row.freq_hz <= k * speeds.max() / (2 * np.pi):
+        for k, (f_lo, f_hi) in zip(harmonics, bands, strict=True):
+            if f_lo <= row.freq_hz <= f_hi:
                 flagged.append((k, row))
     return OperatingBand(pct, speeds, _NAMES, unit_vals, load_vals, unit_vals[i0],
                          None if load_vals is None else load_vals[i0], flagged, rebuilt,

@@ -214,16 +214,29 @@ class Assembly:
         return self._assemble(params, lambda name, spec: _build_component(name, spec, params,
                                                                           self))
 
-    def _assemble(self, params: Mapping[str, float], part_of, growing=None) -> System:
+    def _assemble(self, params: Mapping[str, float], part_of, growing=None,
+                  coupled=None) -> System:
         """:meth:`build` with resolved ``params`` and components from ``part_of(name, spec)``
         (prepared assemblies hand back the components whose parameters did not change,
-        and with ``growing`` what :func:`growing_poles` said of them)."""
+        with ``growing`` what :func:`growing_poles` said of them and with ``coupled``
+        the mechanical block of structures already coupled:
+        ``coupled(structures, links, make)``, ``make`` being :meth:`_mechanical_block`)."""
         # one BLAS thread: a product shared between OpenBLAS threads rounds differently
         # with their number (masst.core.blas), and a model's bits must not depend on it
         with single_blas_thread():
-            return self._assemble_parts(params, part_of, growing)
+            return self._assemble_parts(params, part_of, growing, coupled)
 
-    def _assemble_parts(self, params: Mapping[str, float], part_of, growing=None) -> System:
+    def _mechanical_block(self, structures: list, links: list) -> System:
+        """The coupled structures in first-order form: every force in, every motion out."""
+        mech = couple(structures, links, name=_MECH_BLOCK)
+        ins, outs = mech.signal_names()
+        try:
+            return mech.to_system(inputs=ins, outputs=outs)
+        except MatrixPropertyError:
+            raise self._massless_problem(mech) from None
+
+    def _assemble_parts(self, params: Mapping[str, float], part_of, growing=None,
+                        coupled=None) -> System:
         kits = {n: spec for n, spec in self.component_specs.items() if spec.get("type") == PILOT_KIT}
         parts = {name: part_of(name, spec)
                  for name, spec in self.component_specs.items() if name not in kits}
@@ -255,12 +268,8 @@ class Assembly:
                                                           f"also made by the pilot kit {kit_name!r}")])
                 outputs.append((name, terms))
         if structures:
-            mech = couple(structures, mechanical, name=_MECH_BLOCK)
-            ins, outs = mech.signal_names()
-            try:
-                blocks.insert(0, mech.to_system(inputs=ins, outputs=outs))
-            except MatrixPropertyError:
-                raise self._massless_problem(mech) from None
+            blocks.insert(0, self._mechanical_block(structures, mechanical) if coupled is None
+                          else coupled(structures, mechanical, self._mechanical_block))
         try:
             system = interconnect(
                 blocks, signals,

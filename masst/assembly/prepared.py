@@ -35,6 +35,7 @@ __all__ = ["PreparedAssembly", "parameters_used", "shared_prepared"]
 
 _MAX_PARTS = 256   # built components kept (a study's pilots x parameter values)
 _MAX_SHARED = 8    # assembly files with a shared prepared assembly
+_MAX_MECHANICAL = 32   # coupled mechanical blocks kept (a few MB each)
 _SHARED: OrderedDict = OrderedDict()
 _SHARED_LOCK = threading.Lock()
 
@@ -111,7 +112,8 @@ class PreparedAssembly:
     Attributes
     ----------
     stats : dict
-        ``built`` and ``reused`` component counts since creation.
+        ``built`` and ``reused`` component counts since creation, and
+        ``coupled_reused``: builds that found their structures already coupled.
 
     Notes
     -----
@@ -122,8 +124,10 @@ class PreparedAssembly:
         self.assembly = assembly
         self._parts: OrderedDict = OrderedDict()
         self._growing: OrderedDict = OrderedDict()   # id(part) -> (part, growing poles)
+        # ids of the structures and the links -> (the structures, their mechanical block)
+        self._mechanical: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
-        self.stats = {"built": 0, "reused": 0}
+        self.stats = {"built": 0, "reused": 0, "coupled_reused": 0}
 
     def components_reached(self, parameter: str, assembly=None) -> list[str]:
         """The components whose model depends on ``parameter``."""
@@ -166,7 +170,29 @@ class PreparedAssembly:
                     self._parts.popitem(last=False)
             return part
 
-        return asm._assemble(params, part_of, self._growing_poles)
+        return asm._assemble(params, part_of, self._growing_poles, self._coupled)
+
+    def _coupled(self, structures: list, links: list, make):
+        """The mechanical block of these structure objects, coupled once: cases that
+        differ only in signal blocks (a pilot's feedthrough) or in parameters no
+        structure uses share it (``make(structures, links)`` builds it)."""
+        try:
+            key = (tuple(id(s) for s in structures), tuple(tuple(link) for link in links))
+            hash(key)
+        except TypeError:
+            return make(structures, links)
+        with self._lock:
+            hit = self._mechanical.get(key)
+            if hit is not None:
+                self._mechanical.move_to_end(key)
+                self.stats["coupled_reused"] += 1
+                return hit[1]
+        block = make(structures, links)
+        with self._lock:   # the structures held: their ids stay unique
+            self._mechanical[key] = (tuple(structures), block)
+            while len(self._mechanical) > _MAX_MECHANICAL:
+                self._mechanical.popitem(last=False)
+        return block
 
     def _growing_poles(self, part):
         """:func:`~masst.assembly.model.growing_poles`, once per component object."""

@@ -438,22 +438,14 @@ def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None) -> None:
                 status[c.id] = "done"
 
 
-_PREPARED: dict = {}
-_PREPARED_LOCK = threading.Lock()
-
-
 def _prepared(study):
     """The study's assembly prepared once per process: cases rebuild only the components
-    their parameters or types change (the same model, bit for bit)."""
-    from ..assembly.prepared import PreparedAssembly
+    their parameters or types change (the same model, bit for bit). It is the prepared
+    assembly the analyses share (the N_b/rev band's rebuilds at other rotor speeds reuse
+    the case's components and coupled structures)."""
+    from ..assembly.prepared import shared_prepared
 
-    with _PREPARED_LOCK:
-        hit = _PREPARED.get(id(study))
-        if hit is None or hit[0] is not study:
-            if len(_PREPARED) >= 8:
-                _PREPARED.pop(next(iter(_PREPARED)))
-            hit = _PREPARED[id(study)] = (study, PreparedAssembly(study.assembly))
-    return hit[1]
+    return shared_prepared(study.assembly)
 
 
 def _sweep(models, grid, inp) -> list:

@@ -15,6 +15,8 @@ method
 from __future__ import annotations
 
 import contextlib
+import threading
+import weakref
 
 import numpy as np
 import scipy.linalg
@@ -244,16 +246,55 @@ def prepare(system: System, method: str = "auto", *, inputs=None, outputs=None,
     if method not in METHODS:
         raise ValidationError(f"system {system.name!r}: method must be one of {METHODS}, found "
                               f"{method!r}")
+    A = system.A   # the model's own A: a selection of its signals has the same one
     if inputs is not None or outputs is not None:
         system = system.select(outputs=outputs, inputs=inputs)
     n, m, p = system.n_states, system.n_inputs, system.n_outputs
     if n == 0:
         return SweepPlan(system, _factors.StaticFactors(m, p), "static", "no states")
     with single_blas_thread(n >= 64), kernel_threads(n ** 3 / 6):
-        return _choose(system, method, n_freq)
+        return _choose(system, method, n_freq, A)
 
 
-def _choose(system: System, method: str, n_freq: int | None) -> SweepPlan:
+_HESSENBERG: dict = {}   # id(A) -> (weak reference to A, its HessenbergFactors)
+_HESSENBERG_LOCK = threading.Lock()
+_HESSENBERG_KEPT = 16
+_HESSENBERG_MAX_STATES = 256   # at most ~2 MB a form
+
+
+def _hessenberg_factors(A: np.ndarray) -> _factors.HessenbergFactors:
+    """The balanced Hessenberg form of the (read-only) state matrix ``A``, made once.
+
+    A few-frequency evaluation is mostly this decomposition, and several come to the
+    same model: the N_b/rev evaluations per unit input and under the hub loads at
+    each rotor speed of the operating band select other inputs of one model. The form
+    is kept while ``A`` lives (the last few matrices of up to a few hundred states); it
+    is the same computation on the same matrix, so the responses are those of a fresh
+    decomposition, bit for bit.
+    """
+    key = id(A)
+    with _HESSENBERG_LOCK:
+        hit = _HESSENBERG.pop(key, None)
+        if hit is not None and hit[0]() is A:
+            _HESSENBERG[key] = hit   # the most recent last
+            return hit[1]
+    fac = _factors.HessenbergFactors(_factors.Balanced(np.asarray(A)))
+    if A.flags.writeable or A.shape[0] > _HESSENBERG_MAX_STATES:
+        return fac   # a matrix that may still change, or a large one, is not kept
+
+    def forget(ref, key=key):
+        with _HESSENBERG_LOCK:
+            if _HESSENBERG.get(key, (None,))[0] is ref:
+                del _HESSENBERG[key]
+
+    with _HESSENBERG_LOCK:
+        _HESSENBERG[key] = (weakref.ref(A, forget), fac)
+        while len(_HESSENBERG) > _HESSENBERG_KEPT:
+            del _HESSENBERG[next(iter(_HESSENBERG))]
+    return fac
+
+
+def _choose(system: System, method: str, n_freq: int | None, A_own=None) -> SweepPlan:
     n, m, p = system.n_states, system.n_inputs, system.n_outputs
     A = np.asarray(system.A)
     if method in ("auto", "modal2"):
@@ -262,9 +303,9 @@ def _choose(system: System, method: str, n_freq: int | None) -> SweepPlan:
             return SweepPlan(system, fac, "modal2", why)
         if method == "modal2":
             raise ValidationError(f"system {system.name!r}: method 'modal2' not applicable: {why}")
-    bal = _factors.Balanced(A)
+    own = A if A_own is None else A_own
     if method == "hessenberg":
-        return SweepPlan(system, _factors.HessenbergFactors(bal), "hessenberg", "requested")
+        return SweepPlan(system, _hessenberg_factors(own), "hessenberg", "requested")
     if method == "auto" and n_freq is not None:
         nf = int(n_freq)
         q = min(p, m)
@@ -272,9 +313,10 @@ def _choose(system: System, method: str, n_freq: int | None) -> SweepPlan:
         cost_s = _COST_SCHUR * n ** 3 + nf * min(_COST_SCHUR_FREQ * n * n * m,
                                                  _COST_EIG_FREQ * n * p * m)
         if cost_h < cost_s:
-            return SweepPlan(system, _factors.HessenbergFactors(bal), "hessenberg",
+            return SweepPlan(system, _hessenberg_factors(own), "hessenberg",
                              f"cost model: {nf} frequencies for {n} states, "
                              f"{cost_h:.2g} < {cost_s:.2g}")
+    bal = _factors.Balanced(A)
     T, Z = _factors.real_schur(bal)
 
     def whole(part, kind):

@@ -14,6 +14,7 @@ response
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -148,10 +149,21 @@ class FrequencyResponse:
 
     def get(self, output: str, input: str) -> np.ndarray:
         """One channel ``G_output,input(j 2 pi f)``, complex (nf,)."""
-        where = f"frequency response of {self.system_name!r}"
-        o = _index(output, self.outputs, "output", where)[0]
-        i = _index(input, self.inputs, "input", where)[0]
+        outs, ins = self._positions
+        o = outs.get(output) if isinstance(output, str) else None
+        i = ins.get(input) if isinstance(input, str) else None
+        if o is None or i is None:   # not a signal name: as select() finds it, or the error
+            where = f"frequency response of {self.system_name!r}"
+            o = _index(output, self.outputs, "output", where)[0]
+            i = _index(input, self.inputs, "input", where)[0]
         return self.response[o, i]
+
+    @functools.cached_property
+    def _positions(self) -> tuple[dict, dict]:
+        # the position of each output and input name, made once (the indices look up
+        # dozens of channels per response), as _index finds it
+        return ({nm: k for k, nm in enumerate(self.outputs)},
+                {nm: k for k, nm in enumerate(self.inputs)})
 
     # -- derived quantities -----------------------------------------------------
     @property
