@@ -147,3 +147,42 @@ def test_loader_and_named_nodes():
     assert band.n_coords == 2
     sys = small.to_system(inputs=["hub.z:force"], outputs={"seat_az": "seat.z:acc"})
     assert sys.outputs == ("seat_az",) and sys.output_units == ("m/s^2",)
+
+
+AIRFRAME_ONLY = """masst_assembly: 1
+name: airframe_only
+components:
+  airframe:
+    type: {type}
+    options: {options}
+"""
+
+
+def test_airframe_types_build_from_the_table_the_assembly_layer_reads(tmp_path):
+    """Both airframe types build the table the assembly layer read for them, the same
+    Structure (exact: same table, same builder) as reading the file by hand."""
+    import masst
+    from masst.io.modal_tables import save_modal_table
+
+    small = load_modal_table(REFERENCE_AIRFRAME_FILE).select(n_modes=9)
+    save_modal_table(small, tmp_path / "nine.h5")
+    for kind, opts, table in (
+            ("airframe/reference", "{f_max: 12 Hz}", load_modal_table(REFERENCE_AIRFRAME_FILE)),
+            ("airframe/modal_file", f"{{path: {tmp_path / 'nine.h5'}, damping: 0.02}}", small)):
+        (tmp_path / "a.yaml").write_text(AIRFRAME_ONLY.format(type=kind, options=opts))
+        built = masst.load_assembly(tmp_path / "a.yaml").components()["airframe"]
+        by_hand = table.to_structure(name="airframe", damping=0.02 if "path" in opts else 0.015,
+                                     freq_range_hz=None if "path" in opts else (0.0, 12.0))
+        for X, Y in ((built.M, by_hand.M), (built.K, by_hand.K), (built.Phi, by_hand.Phi)):
+            np.testing.assert_array_equal(X, Y)
+
+
+def test_a_modal_file_type_without_its_file_is_refused_with_the_option_named(tmp_path):
+    import masst
+    from masst.loader.assembly_file import SpecError
+
+    (tmp_path / "a.yaml").write_text(AIRFRAME_ONLY.format(type="airframe/modal_file",
+                                                          options="{damping: 0.02}"))
+    with pytest.raises(SpecError, match=r"a.yaml:\d+: .*'airframe/modal_file' needs the option "
+                                        r"'path' \(the modal table file\)"):
+        masst.load_assembly(tmp_path / "a.yaml").components()

@@ -589,8 +589,10 @@ def _build_component(name: str, spec: dict, params: Mapping[str, float], asm: As
 def _read_files(ctype, kwargs: dict) -> None:
     """Replace, in ``kwargs``, the paths of ``ctype``'s file options by the files' content,
     and add its shipped files: the builders read no files (:mod:`masst.parts.component_type`)."""
-    for spec in ctype.options.values():
-        if spec.reads and spec.kwarg in kwargs:
+    for opt, spec in ctype.options.items():
+        if spec.reads:
+            if spec.kwarg not in kwargs:
+                raise ValidationError(f"{ctype.name!r} needs the option {opt!r} ({spec.description})")
             kwargs[spec.kwarg] = _read_file(spec.reads, kwargs[spec.kwarg])
     if ctype.shipped:
         from ..data_paths import components_dir

@@ -39,6 +39,7 @@ class OptionSpec:
     reads : str, optional
         The option names a file of this kind (``"modal_table"``): the builder's
         keyword receives the file's content, read by the assembly layer, not the path.
+        Such an option is required.
     """
 
     kwarg: str

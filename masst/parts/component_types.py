@@ -46,7 +46,7 @@ BUILTIN_TYPES: tuple[ComponentType, ...] = (
     ComponentType(
         "airframe/modal_file", f"{_B}:airframe_modes",
         "Airframe modes from a modal table file (HDF5/NPZ/CSV, docs/structures.md).",
-        {"path": O("modes", None, "the file", reads="modal_table"),
+        {"path": O("modes", None, "the modal table file", reads="modal_table"),
          "n_modes": O("n_modes", None, "keep the first n modes"),
          "damping": O("damping", "", "modal damping ratio of the elastic modes"),
          "f_max": O("f_max_hz", "Hz", "keep the modes up to this frequency")}),
