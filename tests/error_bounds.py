@@ -281,3 +281,28 @@ def welch_bounds(x, y, fs: float, nperseg: int, noverlap: int,
         dxy = dxy + np.abs(X) * ey + np.abs(Y) * ex + ex * ey
     scale = 2.0 / (fs * len(starts) * np.sum(window ** 2))
     return dxx * scale * (1 + 8 * EPS), dxy * scale * (1 + 8 * EPS)
+
+
+def recursion_bound(Ad, B_u, n_steps: int, x_max: float, c_out: float = 1.0) -> np.ndarray:
+    """Bound on the accumulated rounding of ``x_{k+1} = Ad x_k + b_k`` after each step.
+
+    Each step errs by ``d = c n eps (|Ad| x_max + max_k |b_k|)`` (a matrix-vector product
+    and a sum), and an error made ``j`` steps earlier is carried by ``Ad^j``: after ``k``
+    steps the error is at most ``sum_{j<k} |Ad^j|_2 d`` (the powers' norms, which holds for a
+    non-normal ``Ad`` too). ``c_out`` multiplies by an output map's norm. Returns (n_steps,).
+    """
+    Ad = np.asarray(Ad, dtype=float)
+    n = Ad.shape[0]
+    b_max = float(np.max(np.linalg.norm(np.atleast_2d(B_u), axis=-1)))
+    d = C_LAPACK * n * EPS * (np.linalg.norm(Ad, 2) * x_max + b_max)
+    norms, P = [], np.eye(n)
+    for _ in range(n_steps):
+        norms.append(np.linalg.norm(P, 2))
+        P = Ad @ P
+    return c_out * d * np.concatenate([[0.0], np.cumsum(norms)[:-1]])
+
+
+def sum_bound(n: int) -> float:
+    """Relative rounding bound of numpy's pairwise sum of ``n`` non-negative terms: the
+    leaves of up to 128 terms are summed in order, then pairwise (``(128 + log2 n) eps``)."""
+    return (128 + np.log2(max(n, 2))) * EPS

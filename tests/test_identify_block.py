@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import yaml
+from error_bounds import EPS, assert_within, fit_parameter_bound, formula_error, transfer_bound
 
 from masst.errors import FileFormatError
 from masst.identify import FRFEstimate, Seed000, Seed001, fit, load_block, save_block
@@ -24,16 +25,22 @@ def test_block_round_trip_is_exact(tmp_path, seed001_fit):
     assert path == tmp_path / "bdft_np01_run2.yaml"
     blk = load_block(path)
     ref = seed001_fit.system
-    # reference: the fitted block itself (repr floats round-trip exactly through YAML)
+    # reference: the fitted block itself (repr floats round-trip exactly through YAML; the
+    # block is rebuilt from its zpk: both realizations' solve bounds)
     for f in (0.5, 2.65, 7.5):
         s = 2j * np.pi * f
-        assert blk.evaluate(s)[0, 0] == pytest.approx(ref.evaluate(s)[0, 0], rel=1e-13)
+        bound = (transfer_bound(blk.A, blk.B, blk.C, s, blk.D)
+                 + transfer_bound(ref.A, ref.B, ref.C, s, ref.D))
+        assert_within(blk.evaluate(s)[0, 0], ref.evaluate(s)[0, 0], bound, "round trip")
     assert blk.name == "bdft_np01_run2" and blk.inputs == ("seat_az",)
     assert blk.outputs == ("collective",) and blk.output_units == ("rad",)
     meta = blk.metadata
     assert meta["model"]["name"] == "seed001"
-    assert meta["model"]["parameters"]["mu"]["published_value"] == pytest.approx(-24.41,
-                                                                               rel=1e-9)
+    # the fit of noise-free data from mu = -24.41 deg/g: its rounding bound, in deg/g
+    factor = seed001_fit.info[0].published_factor
+    d_mu = fit_parameter_bound(seed001_fit, 2 * formula_error(seed001_fit.H_data))[0]
+    assert_within(meta["model"]["parameters"]["mu"]["published_value"], -24.41,
+                  d_mu * abs(factor) + 8 * EPS * 24.41, "published mu")
     assert meta["frf"]["sources"] == ["np01_run2.csv"]
     assert meta["description"] == "NP-01 run 2, synthetic"
     assert meta["provenance"]["masst_version"]
@@ -50,7 +57,14 @@ def test_seed000_block_in_percent(tmp_path):
     blk = load_block(save_block(fit(e, m), tmp_path / "p1_50.yaml"))
     assert blk.output_units == ("%",) and blk.n_states == 4
     s = 2j * np.pi * 3.0
-    assert blk.evaluate(s)[0, 0] == pytest.approx(m.evaluate(p, [s])[0], rel=1e-9)
+    # the fitted block against the generating formula: the fit's parameter bound carried
+    # by the model's Jacobian, plus the block's solve and the formula's rounding
+    r = fit(e, m)
+    d_p = fit_parameter_bound(r, 2 * formula_error(r.H_data))
+    want = m.evaluate(p, [s])[0]
+    bound = (np.abs(m.jacobian(r.params, [s])[0]) @ d_p
+             + transfer_bound(blk.A, blk.B, blk.C, s, blk.D)[0] + formula_error(want))
+    assert_within(blk.evaluate(s)[0, 0], want, bound, "block in percent")
 
 
 @pytest.mark.parametrize("text, match", [

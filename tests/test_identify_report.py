@@ -4,6 +4,7 @@ import csv
 
 import numpy as np
 import pytest
+from error_bounds import assert_within, transfer_bound
 
 import masst.identify.report as report_mod
 from masst.errors import ValidationError
@@ -39,14 +40,18 @@ def test_html_report_files_agree_with_the_result(tmp_path, result):
     with open(out / "frf.csv") as fh:
         frows = list(csv.DictReader(fh))
     f = np.array([float(r["freq_hz"]) for r in frows])
-    np.testing.assert_allclose(f, result.frf.freq_hz)
+    # CSV floats are written with repr: an exact round trip
+    np.testing.assert_array_equal(f, result.frf.freq_hz)
     H = np.array([float(r["H_re"]) + 1j * float(r["H_im"]) for r in frows])
-    np.testing.assert_allclose(H, result.frf.H[0])
+    np.testing.assert_array_equal(H, result.frf.H[0])
     w = np.array([float(r["weight"]) for r in frows])
     assert np.all(w[(f < 0.5) | (f > 7.5)] == 0) and np.all(w[(f >= 0.5) & (f <= 7.5)] > 0)
     blk = load_block(out / "pp02.yaml")
     s = 2j * np.pi * 2.0
-    assert blk.evaluate(s)[0, 0] == pytest.approx(result.system.evaluate(s)[0, 0], rel=1e-13)
+    ref = result.system   # rebuilt from its zpk: both realizations' solve bounds
+    bound = (transfer_bound(blk.A, blk.B, blk.C, s, blk.D)
+             + transfer_bound(ref.A, ref.B, ref.C, s, ref.D))
+    assert_within(blk.evaluate(s)[0, 0], ref.evaluate(s)[0, 0], bound, "saved block")
 
 
 def test_png_report_and_replacing_a_previous_report(tmp_path, result):

@@ -6,6 +6,7 @@ import h5py
 import hypothesis.strategies as st
 import numpy as np
 import pytest
+from error_bounds import EPS
 from hypothesis import given, settings
 from hypothesis.extra.numpy import arrays
 
@@ -32,10 +33,11 @@ def test_csv_in_published_units_is_converted_to_si(tmp_path):
                        "time [s],seat_az [g],collective [deg],lever [%]\n"
                        "0.0,1.0,90.0,50\n0.5,0.5,-45.0,51\n1.0,0.0,0.0,52\n")
     ts = load_timeseries(p)[0]
-    # reference: 1 g = 9.80665 m/s^2 (ISO 80000-3), 1 deg = pi/180 rad; % is kept
-    np.testing.assert_allclose(ts["seat_az"], [9.80665, 4.903325, 0.0], rtol=1e-15)
-    np.testing.assert_allclose(ts["collective"], [math.pi / 2, -math.pi / 4, 0.0], rtol=1e-15)
-    np.testing.assert_allclose(ts["lever"], [50, 51, 52])
+    # reference: 1 g = 9.80665 m/s^2 (ISO 80000-3), 1 deg = pi/180 rad; % is kept (one or
+    # two roundings of the factor: 4 eps)
+    np.testing.assert_allclose(ts["seat_az"], [9.80665, 4.903325, 0.0], rtol=4 * EPS)
+    np.testing.assert_allclose(ts["collective"], [math.pi / 2, -math.pi / 4, 0.0], rtol=4 * EPS)
+    np.testing.assert_array_equal(ts["lever"], [50, 51, 52])
     assert ts.units == ("m/s^2", "rad", "%")
     assert ts.source_units == ("g", "deg", "%")
     assert ts.fs_hz == 2.0 and ts.t0_s == 0.0 and ts.run == "run"
@@ -51,9 +53,11 @@ def test_csv_round_trip_in_si_and_source_units(tmp_path):
     for units in ("si", "source"):
         save_timeseries(ts, tmp_path / f"{units}.csv", units=units)
         back = load_timeseries(tmp_path / f"{units}.csv", run="r")[0]
-        # exact round trip: 17 significant digits, conversion factors applied both ways
-        np.testing.assert_allclose(back.data, data, rtol=1e-14, atol=1e-15)
-        assert back.fs_hz == pytest.approx(1024.0, rel=1e-12) and back.t0_s == 2.5
+        # 17 significant digits round-trip exactly; a conversion factor applied each way
+        # rounds twice (4 eps); fs from the least-squares slope of 50 exact times: dot
+        # products of 50 terms (n eps each)
+        np.testing.assert_allclose(back.data, data, rtol=4 * EPS, atol=0)
+        assert back.fs_hz == pytest.approx(1024.0, rel=2 * 50 * EPS) and back.t0_s == 2.5
         assert back.units == ("m/s^2", "rad") and back.run == "r"
     assert load_timeseries(tmp_path / "source.csv")[0].source_units == ("g", "deg")
 
@@ -65,7 +69,8 @@ def test_csv_time_rounded_in_text_is_accepted(tmp_path):
     # least-squares step: rounding of 2.9e-7 s rms gives ~1e-6 relative on the rate
     assert ts.fs_hz == pytest.approx(1024.0, rel=1e-5)
     ms = load_timeseries(_csv(tmp_path, "time [ms],x [mm]\n0,1\n10,2\n20,3\n", "ms.csv"))[0]
-    assert ms.fs_hz == pytest.approx(100.0) and ms.units == ("m",)
+    # (ms -> s rounds each time by eps |t|; 3-point slope: 16 eps)
+    assert ms.fs_hz == pytest.approx(100.0, rel=16 * EPS) and ms.units == ("m",)
 
 
 def test_hdf5_round_trip_several_runs(tmp_path):
@@ -76,7 +81,7 @@ def test_hdf5_round_trip_several_runs(tmp_path):
     back = load_timeseries(tmp_path / "runs.h5")
     assert [r.run for r in back] == ["run1", "run2"]
     for a, b in zip(runs, back, strict=True):
-        np.testing.assert_allclose(b.data, a.data, rtol=1e-14)
+        np.testing.assert_allclose(b.data, a.data, rtol=4 * EPS)   # factor each way
         assert b.source_units == ("g", "deg") and b.units == ("m/s^2", "rad")
         assert b.fs_hz == 256.0
 
@@ -91,8 +96,10 @@ def test_hdf5_time_dataset_layout(tmp_path):
         g.create_dataset("time", data=1.0 + np.arange(10) / 100.0).attrs["unit"] = "s"
         g.create_dataset("acc", data=np.ones(10)).attrs["unit"] = "g"
     (ts,) = load_timeseries(p)
-    assert ts.fs_hz == pytest.approx(100.0) and ts.t0_s == 1.0
-    np.testing.assert_allclose(ts["acc"], 9.80665)
+    # times 1 + k/100 rounded by eps |t| each: the 10-point slope moves by ~1e-15, plus the
+    # dot products' 10 eps
+    assert ts.fs_hz == pytest.approx(100.0, rel=64 * EPS) and ts.t0_s == 1.0
+    np.testing.assert_allclose(ts["acc"], 9.80665, rtol=2 * EPS)
     assert ts.metadata["pilot"] == "PP-02" and ts.channels == ("acc",)
 
 
@@ -179,8 +186,9 @@ def test_timeseries_validation_and_lookup():
 
 def test_to_si_table_and_writer_errors(tmp_path):
     # reference values: 1 ft = 0.3048 m, 1 lbf = 4.4482216152605 N (exact definitions)
-    assert to_si(1.0, "ft/s^2") == (pytest.approx(0.3048), "m/s^2")
-    assert to_si(1.0, "lbf")[0] == pytest.approx(4.4482216152605)
+    # (the unit registry's factor chains: a few roundings, 8 eps)
+    assert to_si(1.0, "ft/s^2") == (pytest.approx(0.3048, rel=8 * EPS), "m/s^2")
+    assert to_si(1.0, "lbf")[0] == pytest.approx(4.4482216152605, rel=8 * EPS)
     assert to_si(2.0, "kN")[0] == 2000.0 and to_si(1.0, "m / s**2")[1] == "m/s^2"
     ts = TimeSeries(10.0, ["a"], np.zeros(4), ["m"])
     with pytest.raises(ValidationError, match="units must be 'si' or 'source'"):
@@ -206,8 +214,9 @@ def test_csv_round_trip_property(tmp_path_factory, values, units, fs):
     p = tmp_path_factory.mktemp("rt") / "x.csv"
     save_timeseries(ts, p, units="source")
     back = load_timeseries(p)[0]
-    np.testing.assert_allclose(back.data, values, rtol=1e-14, atol=1e-300)
-    assert back.source_units == tuple(units) and back.fs_hz == pytest.approx(fs, rel=1e-12)
+    # (atol: subnormal values lose relative precision when a factor is applied)
+    np.testing.assert_allclose(back.data, values, rtol=4 * EPS, atol=1e-300)
+    assert back.source_units == tuple(units) and back.fs_hz == pytest.approx(fs, rel=64 * EPS)
 
 
 def test_save_load_is_exact_in_si_and_keeps_only_the_users_comments(tmp_path):
