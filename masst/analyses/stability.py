@@ -175,42 +175,66 @@ def html(rows, asm) -> str:
     return "\n".join(parts)
 
 
+def _unit_loops(r: LoopAssessment) -> dict:
+    """Pilot -> the unit-gear loop of the study (its decompositions and refined grids),
+    rebuilt the same way when the study came from another process."""
+    if r.study._loops is not None:
+        return dict(r.study._loops)
+    from ..stability.loops import loop_only
+    from ..stability.margins import _Loop, _siso
+
+    plant = r.plant.replace(metadata={})
+    return {name: _Loop(_siso(loop_only(plant, block, 1.0, control=r.control,
+                                        acceleration=r.measurement), "loop_figures"), 1e-9)
+            for name, block in r.pilots.items()}
+
+
 def loop_figures(rows) -> list[tuple[bytes, str]]:
     """Per loop: the Nyquist plot of every pilot's loop at the first gear ratio (critical
-    point -1), and the root locus of the first pilot's loop over the gear ratio."""
+    point -1), and the root locus of the first pilot's loop over the gear ratio.
+
+    The curves are those the margins were computed from (the study's refined grids) and
+    the root locus starts from the study's minimal loop: nothing is decomposed again.
+    """
+    from ..core.blas import single_blas_thread
     from ..report import plots
-    from ..stability import pilot_vehicle_loop, root_locus, scaled_loop
-    from ..stability.plots import plot_nyquist, plot_root_locus
+    from ..stability.gain_study import _root_locus
+    from ..stability.margins import _nyquist_of
+    from ..stability.plots import _plot_curves, plot_root_locus
 
     out = []
     for r in rows:
         if r.plant is None or not r.pilots:
             continue
         gears = list(r.study.gear_ratios)
-        unit_loops = {name: pilot_vehicle_loop(r.plant, block, 1.0, control=r.control,
-                                               acceleration=r.measurement).loop
-                      for name, block in r.pilots.items()}
         g0 = gears[0]
-        fig = plot_nyquist({n.split("/", 1)[-1]: scaled_loop(L, g0) for n, L in unit_loops.items()})
-        fig.axes[0].set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, "
-                              f"mirror dashed)")
-        out.append((plots.figure_png(fig), f"Nyquist plot of the loop {r.name} at gear ratio "
-                    f"{g0:g}, one curve per pilot; the loop is stable while the curves do not "
-                    f"encircle the critical point -1"))
-        first = next(iter(unit_loops))
+        first = next(iter(r.pilots))
         crit = r.study.critical[0].critical_gear_ratio
         marks = gears + ([crit] if np.isfinite(crit) else [])
-        locus = root_locus(unit_loops[first], 1.5 * max(marks), include_gains=marks)
+        with single_blas_thread():   # ~100-state eigenproblems: BLAS threads only contend
+            loops = _unit_loops(r)
+            curves = {n.split("/", 1)[-1]: _nyquist_of(lp, g0)[1] for n, lp in loops.items()}
+            lp = loops[first]
+            locus = _root_locus(lp.system, lp.mp, 1.5 * max(marks), include_gains=marks)
+        fig, ax = plots.figure(7.0, 4.8)
+        _plot_curves(curves, ax)
+        ax.set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",
+                     fontsize=10)
+        out.append((plots.figure_png(fig, tight=False), f"Nyquist plot of the loop {r.name} at "
+                    f"gear ratio {g0:g}, one curve per pilot; the loop is stable while the curves "
+                    f"do not encircle the critical point -1"))
         shown = [g0] + ([crit] if np.isfinite(crit) else [])
-        fig = plot_root_locus(locus, mark_gains=shown, title=f"{r.name}: root locus over the "
-                              f"gear ratio ({first.split('/', 1)[-1]})")
+        fig, ax = plots.figure(7.0, 4.8)
+        plot_root_locus(locus, ax=ax, mark_gains=shown, title=f"{r.name}: root locus over "
+                        f"the gear ratio ({first.split('/', 1)[-1]})")
+        ax.title.set_fontsize(10)
         # zoom on the crossing: poles far in the left half-plane would squash the view
         f_c = r.study.critical[0].freq_hz
         top = 3.0 * f_c if np.isfinite(f_c) and f_c > 0 else 30.0
-        fig.axes[0].set_ylim(-0.05 * top, top)
-        fig.axes[0].set_xlim(-0.5 * top, 0.25 * top)
-        out.append((plots.figure_png(fig), f"Root locus of the loop {r.name} over the gear ratio "
-                    f"G from 0 to {1.5 * max(marks):.3g} for the pilot {first} (upper "
+        ax.set_ylim(-0.05 * top, top)
+        ax.set_xlim(-0.5 * top, 0.25 * top)
+        out.append((plots.figure_png(fig, tight=False), f"Root locus of the loop {r.name} over "
+                    f"the gear ratio G from 0 to {1.5 * max(marks):.3g} for the pilot {first} (upper "
                     f"half-plane, near the crossing); diamonds at G = {g0:g}" +
                     (f" and at G_crit = {crit:.3g}" if np.isfinite(crit) else "")))
     return out

@@ -2,35 +2,107 @@
 
 Every function takes plain result objects and returns the PNG of one figure;
 the data plotted are exactly the arrays the report also writes to CSV/HDF5.
+
+Each figure is drawn once: the report's figures have fixed margins
+(:func:`fixed_margins`) instead of a layout pass or ``bbox_inches="tight"``, which both
+draw the figure a second time to measure it, and the tick labels of log axes are plain
+text with Unicode superscripts (``10⁻³``) instead of mathtext, whose parser costs about
+0.2 s to build in each process and parses every figure's labels again.
 """
 
 from __future__ import annotations
 
 import io
+import re
 
 import numpy as np
 
 __all__ = ["gvi_figure", "breakdown_figure", "envelope_figure", "response_figure",
-           "convergence_figure", "figure_png", "figure"]
+           "convergence_figure", "figure_png", "figure", "fixed_margins", "plain_power_label"]
 
 _COLORS = {"cvi": "#1f77b4", "hvi": "#ff7f0e", "vvi": "#2ca02c", "fvi": "#d62728"}
 _LABELS = {"cvi": "CVI (seat)", "hvi": "HVI (hands)", "vvi": "VVI (eyes)", "fvi": "FVI (feet)"}
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
+                                            "\u2076\u2077\u2078\u2079")
+_MATH_LABEL = re.compile(r"\$\\mathdefault\{(.*)\}\$")
+_POWER = re.compile(r"\^\{(-?[0-9]+)\}")
+
+
+def plain_power_label(label: str) -> str:
+    r"""The mathtext tick label of a log axis as plain text with superscripts.
+
+    Labels in another form are returned unchanged.
+
+    Examples
+    --------
+    >>> plain_power_label(r"$\mathdefault{10^{-3}}$")
+    '10⁻³'
+    >>> plain_power_label(r"$\mathdefault{2\times10^{1}}$")
+    '2×10¹'
+    >>> plain_power_label("0.5")
+    '0.5'
+    """
+    m = _MATH_LABEL.fullmatch(label)
+    if m is None:
+        return label
+    body = _POWER.sub(lambda p: p.group(1).translate(_SUPERSCRIPT),
+                      m.group(1).replace("\\times", "\u00d7"))
+    return label if any(c in body for c in "\\{}^$_") else body
+
+
+def _plain_log_labels(fig) -> None:
+    """Log axes of ``fig`` labelled by :func:`plain_power_label` (same ticks, same text)."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PlainLogFormatter(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            return plain_power_label(super().__call__(x, pos))
+
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            if axis.get_scale() != "log":
+                continue
+            for get, put in ((axis.get_major_formatter, axis.set_major_formatter),
+                             (axis.get_minor_formatter, axis.set_minor_formatter)):
+                old = get()
+                if type(old) is LogFormatterSciNotation:
+                    put(PlainLogFormatter(old._base, labelOnlyBase=old.labelOnlyBase,
+                                          minor_thresholds=old.minor_thresholds,
+                                          linthresh=old._linthresh))
+
+
+def fixed_margins(fig, left: float = 0.8, right: float = 0.2, bottom: float = 0.55,
+                  top: float = 0.4, hspace: float | None = None):
+    """Margins of ``fig`` in inches (no layout engine): room for the tick labels, axis
+    labels and title of the report's figures without measuring them."""
+    w, h = fig.get_size_inches()
+    fig.set_layout_engine("none")
+    fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
+                        top=1.0 - top / h, hspace=hspace)
+    return fig
 
 
 def figure(width=8.0, height=4.2):
+    """A figure with one axes and :func:`fixed_margins`."""
     from matplotlib.figure import Figure  # no pyplot: no global figure state
 
     fig = Figure(figsize=(width, height), dpi=100)
+    fixed_margins(fig)
     return fig, fig.add_subplot(1, 1, 1)
 
 
-def figure_png(fig) -> bytes:
-    """PNG bytes of a matplotlib figure."""
+def figure_png(fig, tight: bool = True) -> bytes:
+    """PNG bytes of a matplotlib figure.
+
+    ``tight``: crop to the drawn artists (``bbox_inches="tight"``, which draws the
+    figure twice); otherwise the figure as laid out (:func:`fixed_margins`).
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
+    _plain_log_labels(fig)
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", bbox_inches="tight")
+    fig.savefig(buf, format="png", bbox_inches="tight" if tight else None)
     return buf.getvalue()
 
 
@@ -53,7 +125,7 @@ def gvi_figure(result, nb_rev=None, units: str = "") -> bytes:
     ax.set_title("Generalized Vibration Index")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    return figure_png(fig)
+    return figure_png(fig, tight=False)
 
 
 def breakdown_figure(result, nb_rev=None) -> bytes:
@@ -72,7 +144,7 @@ def breakdown_figure(result, nb_rev=None) -> bytes:
     ax.set_title("GVI breakdown by sub-index")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
-    return figure_png(fig)
+    return figure_png(fig, tight=False)
 
 
 def envelope_figure(result, nb_rev=None) -> bytes:
@@ -97,7 +169,7 @@ def envelope_figure(result, nb_rev=None) -> bytes:
     ax.set_title("Robust GVI envelope and dominant sub-index")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=7)
-    return figure_png(fig)
+    return figure_png(fig, tight=False)
 
 
 def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev=None) -> bytes:
@@ -110,7 +182,7 @@ def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev
 
     values = {n: np.asarray(v) for n, v in responses.items()}
     phase = any(np.iscomplexobj(v) for v in values.values())
-    fig = Figure(figsize=(8.0, 6.4 if phase else 4.2), dpi=100)
+    fig = fixed_margins(Figure(figsize=(8.0, 6.4 if phase else 4.2), dpi=100), hspace=0.15)
     axes = fig.subplots(2, 1, sharex=True) if phase else [fig.add_subplot(1, 1, 1)]
     ax = axes[0]
     for name, h in values.items():
@@ -128,7 +200,7 @@ def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev
         ax.set_ylabel("phase (deg)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("frequency (Hz)")
-    return figure_png(fig)
+    return figure_png(fig, tight=False)
 
 
 def convergence_figure(study, labels=None) -> bytes:

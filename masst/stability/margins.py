@@ -398,6 +398,14 @@ def _unit_grid(lp: _Loop, freq_hz) -> _Grid:
     return out
 
 
+def _nyquist_of(lp: _Loop, gain: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(freq_hz, L(j 2 pi f))`` of ``gain`` times the loop, on the refined grid its
+    margins use (computed once per loop and range, then shared)."""
+    lp = lp.scaled(gain)
+    ug = _unit_grid(lp, None)
+    return ug.omega / (2.0 * np.pi), lp.gain * ug.values
+
+
 def _phase_crossings(lp: _Loop, ug: _Grid, vals: np.ndarray) -> list[Crossing]:
     """The phase crossings of ``lp`` (sorted by frequency), from its unit-gain grid."""
     out = [Crossing("phase", r / (2 * np.pi), complex(lp.at(r).real, 0.0), d)

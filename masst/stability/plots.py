@@ -74,9 +74,15 @@ def plot_nyquist(loops: System | Mapping[str, System], *, ax=None, freq_hz=None,
     """
     if isinstance(loops, System):
         loops = {loops.name: loops}
+    return _plot_curves({label: nyquist_curve(loop, freq_hz)[1] for label, loop in loops.items()},
+                        ax, limits)
+
+
+def _plot_curves(curves: Mapping[str, np.ndarray], ax=None,
+                 limits: tuple[float, float] | None = (-3.0, 1.0)):
+    """:func:`plot_nyquist` of curves already evaluated (label -> ``L(jw)``, ``w >= 0``)."""
     fig, ax = _axes(ax)
-    for i, (label, loop) in enumerate(loops.items()):
-        _, v = nyquist_curve(loop, freq_hz)
+    for i, (label, v) in enumerate(curves.items()):
         c = _COLOURS[i % len(_COLOURS)]
         ax.plot(v.real, v.imag, color=c, label=str(label))
         ax.plot(v.real, -v.imag, color=c, ls="--", lw=0.8)
@@ -110,18 +116,19 @@ def plot_root_locus(locus: RootLocus, *, ax=None, mark_gains: Sequence[float] = 
     fig, ax = _axes(ax)
     groups = sorted(set(locus.groups.tolist()))
     colour = {g: _COLOURS[i % len(_COLOURS)] for i, g in enumerate(groups)}
-    seen = set()
-    for b in range(locus.poles.shape[0]):
-        g = str(locus.groups[b])
-        p = locus.poles[b] / (2 * np.pi)
-        lab = None if g in seen or locus.fixed[b] else f"{g} poles"
-        if lab:
-            seen.add(g)
-        if locus.fixed[b]:
-            ax.plot(p.real[:1], p.imag[:1], "s", mfc="none", color="0.5")
-            continue
-        ax.plot(p.real, p.imag, color=colour[g], lw=1.2, label=lab)
-        ax.plot(p.real[0], p.imag[0], "x", color=colour[g], ms=7)
+    poles = locus.poles / (2 * np.pi)
+    fixed = poles[locus.fixed, :1]
+    if fixed.size:
+        ax.plot(fixed.real, fixed.imag, "s", mfc="none", color="0.5", ls="none")
+    # one line per group, its branches separated by nan (two artists per group, not two
+    # per branch: a 130-pole locus drew 260 lines)
+    for g in (g for g in groups if np.any((locus.groups == g) & ~locus.fixed)):
+        branches = poles[(locus.groups == g) & ~locus.fixed]
+        path = np.concatenate([branches, np.full((branches.shape[0], 1), np.nan)], axis=1)
+        ax.plot(path.real.ravel(), path.imag.ravel(), color=colour[g], lw=1.2,
+                label=f"{g} poles")
+        ax.plot(branches[:, 0].real, branches[:, 0].imag, "x", color=colour[g], ms=7,
+                ls="none")
     z = locus.open_loop_zeros / (2 * np.pi)
     extent = np.abs(locus.poles).max(initial=0.0) / (2 * np.pi)
     z = z[np.abs(z) <= 2 * extent]          # zeros far outside the branches: off the plot

@@ -14,7 +14,7 @@ gear ratio
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -97,6 +97,13 @@ class PopulationStudy:
     rows: tuple[PopulationRow, ...]
     critical: tuple[PilotCritical, ...]
     skipped: tuple[tuple[str, str], ...]
+    #: pilot -> its unit-gear loop with the decompositions and refined grids the margins
+    #: used, so that the report's Nyquist and root-locus figures redo none of them; kept
+    #: in the computing process only (not pickled)
+    _loops: Mapping[str, _Loop] | None = field(default=None, repr=False, compare=False)
+
+    def __getstate__(self):
+        return {**self.__dict__, "_loops": None}
 
     @property
     def pilots(self) -> tuple[str, ...]:
@@ -233,15 +240,15 @@ def population_study(plant: System, pilots: Mapping[str, System] | None = None,
         plant = plant.replace(metadata={})
     from ..core.blas import single_blas_thread
 
-    rows, crits = [], []
+    rows, crits, loops = [], [], {}
     with single_blas_thread():   # matrices of ~100 states: BLAS threads only contend
         for nm, block in chosen.items():
             unit = loop_only(plant, block, 1.0, control=control, acceleration=acceleration)
-            lp = _Loop(_siso(unit, "population_study"), 1e-9)
+            lp = loops[nm] = _Loop(_siso(unit, "population_study"), 1e-9)
             for g in gs:   # L is linear in G: the loop at G is the unit-gear loop times G
                 rows.append(PopulationRow(nm, g, _margins_of(lp.scaled(g))))
             cg = _critical_of(lp, phase_crossings(lp), lo, hi)
             first = next((b for b in cg.boundaries if b.gain == cg.critical_gain), None)
             crits.append(PilotCritical(nm, cg.critical_gain,
                                        first.freq_hz if first else float("nan"), cg))
-    return PopulationStudy(gs, tuple(rows), tuple(crits), tuple(skipped))
+    return PopulationStudy(gs, tuple(rows), tuple(crits), tuple(skipped), loops)
