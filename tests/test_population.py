@@ -126,3 +126,35 @@ def test_loop_unstable_at_the_lowest_gear_ratio_says_so():
 def plant_stable():
     return System.from_zpk([], [-1.0, -1.0], 10.0, inputs=["theta_0"], outputs=["az"],
                            input_units="rad", output_units="m/s^2", name="toy")
+
+
+def test_kept_loops_give_the_margins_curves_and_the_root_locus(plant):
+    """The study keeps each pilot's loop: its Nyquist curve is the one the margins were
+    computed on (reference: the closed form L = G k 10 / (s + 1)^3), its root locus is
+    bitwise that of root_locus on the loop built directly; pickling drops the loops."""
+    import pickle
+
+    from masst.stability import root_locus
+
+    st = population_study(plant, {"a": lag_pilot(0.1)}, [0.5, 2.0], library=False)
+    assert st.has_loops
+    f, v = st.nyquist("a", 2.0)
+    s = 2j * np.pi * f
+    # a Hessenberg solve of a 3-state loop: backward stable, |L| <= 2, well conditioned
+    np.testing.assert_allclose(v, 2.0 * 0.1 * 10 / (s + 1) ** 3, rtol=1e-13, atol=1e-15)
+    row = next(r for r in st.rows if r.gear_ratio == 2.0)
+    assert f.size == row.margins.n_points
+    assert (f[0], f[-1]) == row.margins.freq_range_hz
+    direct = root_locus(pilot_vehicle_loop(plant, lag_pilot(0.1), 1.0).loop, 12.0,
+                        include_gains=[8.0])
+    kept = st.root_locus("a", 12.0, include_gains=[8.0])
+    for name in ("gains", "poles", "groups", "fixed", "open_loop_zeros"):
+        assert np.array_equal(getattr(kept, name), getattr(direct, name)), name
+    with pytest.raises(masst.errors.NameLookupError, match="unknown pilot 'b'"):
+        st.nyquist("b", 1.0)
+    with pytest.raises(ValidationError, match="gain_min < gain_max"):
+        st.root_locus("a", -1.0)
+    back = pickle.loads(pickle.dumps(st))
+    assert not back.has_loops and repr(back.records()) == repr(st.records())   # nan-safe
+    with pytest.raises(ValidationError, match="not kept in this process"):
+        back.nyquist("a", 1.0)

@@ -175,18 +175,21 @@ def html(rows, asm) -> str:
     return "\n".join(parts)
 
 
-def _unit_loops(r: LoopAssessment) -> dict:
-    """Pilot -> the unit-gear loop of the study (its decompositions and refined grids),
-    rebuilt the same way when the study came from another process."""
-    if r.study._loops is not None:
-        return dict(r.study._loops)
-    from ..stability.loops import loop_only
-    from ..stability.margins import _Loop, _siso
+def _loop_curves(r: LoopAssessment, g0: float, first: str, gain_max: float, marks):
+    """The Nyquist curves of the pilots' loops at ``g0`` and the root locus of ``first``'s:
+    from the study's kept loops, or (a study computed in another process, e.g. a batch
+    worker) from the loops built again and evaluated on their own grids."""
+    if r.study.has_loops:
+        curves = {n: r.study.nyquist(n, g0)[1] for n in r.pilots}
+        return curves, r.study.root_locus(first, gain_max, include_gains=marks)
+    from ..stability import pilot_vehicle_loop, root_locus, scaled_loop
+    from ..stability.plots import nyquist_curve
 
-    plant = r.plant.replace(metadata={})
-    return {name: _Loop(_siso(loop_only(plant, block, 1.0, control=r.control,
-                                        acceleration=r.measurement), "loop_figures"), 1e-9)
-            for name, block in r.pilots.items()}
+    unit = {n: pilot_vehicle_loop(r.plant, block, 1.0, control=r.control,
+                                  acceleration=r.measurement).loop
+            for n, block in r.pilots.items()}
+    curves = {n: nyquist_curve(scaled_loop(L, g0))[1] for n, L in unit.items()}
+    return curves, root_locus(unit[first], gain_max, include_gains=marks)
 
 
 def loop_figures(rows) -> list[tuple[bytes, str]]:
@@ -198,9 +201,7 @@ def loop_figures(rows) -> list[tuple[bytes, str]]:
     """
     from ..core.blas import single_blas_thread
     from ..report import plots
-    from ..stability.gain_study import _root_locus
-    from ..stability.margins import _nyquist_of
-    from ..stability.plots import _plot_curves, plot_root_locus
+    from ..stability.plots import plot_nyquist_curves, plot_root_locus
 
     out = []
     for r in rows:
@@ -212,12 +213,9 @@ def loop_figures(rows) -> list[tuple[bytes, str]]:
         crit = r.study.critical[0].critical_gear_ratio
         marks = gears + ([crit] if np.isfinite(crit) else [])
         with single_blas_thread():   # ~100-state eigenproblems: BLAS threads only contend
-            loops = _unit_loops(r)
-            curves = {n.split("/", 1)[-1]: _nyquist_of(lp, g0)[1] for n, lp in loops.items()}
-            lp = loops[first]
-            locus = _root_locus(lp.system, lp.mp, 1.5 * max(marks), include_gains=marks)
+            curves, locus = _loop_curves(r, g0, first, 1.5 * max(marks), marks)
         fig, ax = plots.figure(7.0, 4.8)
-        _plot_curves(curves, ax)
+        plot_nyquist_curves({n.split("/", 1)[-1]: v for n, v in curves.items()}, ax)
         ax.set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",
                      fontsize=10)
         out.append((plots.figure_png(fig, tight=False), f"Nyquist plot of the loop {r.name} at "

@@ -456,18 +456,23 @@ def root_locus(loop: System, gain_max: float, *, gain_min: float = 0.0,
     array([-1.5+0.j, -1.5+0.j])
     """
     loop = _siso(loop, "root_locus")
-    if not (np.isfinite(gain_max) and np.isfinite(gain_min) and 0 <= gain_min < gain_max):
-        raise ValidationError(f"root_locus: need 0 <= gain_min < gain_max, found "
-                              f"{gain_min}, {gain_max}")
+    _check_gain_range(gain_min, gain_max)
     mp = minimal_part(loop.A, loop.B, loop.C, loop.D, rtol)
     return _root_locus(loop, mp, gain_max, gain_min, include_gains, max_steps, groups)
 
 
-def _root_locus(loop: System, mp, gain_max: float, gain_min: float = 0.0,
+def _check_gain_range(gain_min: float, gain_max: float) -> None:
+    if not (np.isfinite(gain_max) and np.isfinite(gain_min) and 0 <= gain_min < gain_max):
+        raise ValidationError(f"root_locus: need 0 <= gain_min < gain_max, found "
+                              f"{gain_min}, {gain_max}")
+
+
+def _root_locus(loop: System, mp: MinimalPart, gain_max: float, gain_min: float = 0.0,
                 include_gains: Sequence[float] = (), max_steps: int = 4000,
                 groups: Mapping[str, str] | None = None) -> RootLocus:
-    """:func:`root_locus` of a checked loop whose minimal part ``mp`` is already known
-    (the report's figure reuses the stability study's)."""
+    """:func:`root_locus` of a SISO loop whose minimal part ``mp`` is already known
+    (a population study keeps its loops' minimal parts)."""
+    _check_gain_range(gain_min, gain_max)
     w_full, g_full = pole_groups(loop) if loop.n_states else (np.zeros(0, complex), np.zeros(0, str))
     rename = dict(groups or {})
 

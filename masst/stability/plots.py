@@ -24,7 +24,7 @@ from ..errors import ValidationError
 from .gain_study import GainStudy, RootLocus
 from .robust import Eigenloci, NyquistResult, StabilityLimit, _system_response
 
-__all__ = ["nyquist_curve", "plot_nyquist", "plot_root_locus", "plot_gain_study",
+__all__ = ["nyquist_curve", "plot_nyquist", "plot_nyquist_curves", "plot_root_locus", "plot_gain_study",
            "plot_eigenloci", "plot_stability_limits"]
 
 _COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:brown")
@@ -74,13 +74,30 @@ def plot_nyquist(loops: System | Mapping[str, System], *, ax=None, freq_hz=None,
     """
     if isinstance(loops, System):
         loops = {loops.name: loops}
-    return _plot_curves({label: nyquist_curve(loop, freq_hz)[1] for label, loop in loops.items()},
-                        ax, limits)
+    return plot_nyquist_curves({label: nyquist_curve(loop, freq_hz)[1]
+                                for label, loop in loops.items()}, ax, limits)
 
 
-def _plot_curves(curves: Mapping[str, np.ndarray], ax=None,
-                 limits: tuple[float, float] | None = (-3.0, 1.0)):
-    """:func:`plot_nyquist` of curves already evaluated (label -> ``L(jw)``, ``w >= 0``)."""
+def plot_nyquist_curves(curves: Mapping[str, np.ndarray], ax=None,
+                        limits: tuple[float, float] | None = (-3.0, 1.0)):
+    """:func:`plot_nyquist` of curves already evaluated.
+
+    Parameters
+    ----------
+    curves : mapping of str to ndarray, complex
+        Label -> ``L(jw)`` for ``w >= 0`` (e.g. :meth:`PopulationStudy.nyquist
+        <masst.stability.PopulationStudy.nyquist>`).
+    ax : matplotlib Axes, optional
+    limits : (float, float) or None
+        Real-axis view limits (None: automatic).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> fig = plot_nyquist_curves({"L": 4 / (1j * np.linspace(0, 10, 50) + 1) ** 3})
+    >>> len(fig.axes[0].lines)     # curve, mirror, -1, the two axes
+    5
+    """
     fig, ax = _axes(ax)
     for i, (label, v) in enumerate(curves.items()):
         c = _COLOURS[i % len(_COLOURS)]

@@ -20,9 +20,9 @@ import numpy as np
 
 from ..core.system import System
 from ..errors import ValidationError
-from .gain_study import CriticalGains, _critical_of
+from .gain_study import CriticalGains, RootLocus, _critical_of, _root_locus
 from .loops import collective_percent_to_rad, loop_only
-from .margins import Margins, _Loop, _margins_of, _siso, phase_crossings
+from .margins import Margins, _Loop, _margins_of, _nyquist_of, _siso, phase_crossings
 
 __all__ = ["PopulationRow", "PilotCritical", "PopulationStudy", "population_study"]
 
@@ -104,6 +104,37 @@ class PopulationStudy:
 
     def __getstate__(self):
         return {**self.__dict__, "_loops": None}
+
+    @property
+    def has_loops(self) -> bool:
+        """Whether the pilots' loops are kept (in the process that computed the study):
+        :meth:`nyquist` and :meth:`root_locus` need them."""
+        return self._loops is not None
+
+    def _loop(self, pilot: str) -> _Loop:
+        if self._loops is None:
+            raise ValidationError("PopulationStudy: the loops are not kept in this process "
+                                  "(the study was computed elsewhere); run population_study "
+                                  "again here")
+        if pilot not in self._loops:
+            from ..errors import unknown_name
+
+            raise unknown_name("pilot", pilot, list(self._loops))
+        return self._loops[pilot]
+
+    def nyquist(self, pilot: str, gear_ratio: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(freq_hz, L(j 2 pi f))`` of ``pilot``'s loop at ``gear_ratio``: the refined
+        grid and values its margins were computed from (no new evaluation when the
+        gear ratio is one of the study's)."""
+        return _nyquist_of(self._loop(pilot), float(gear_ratio))
+
+    def root_locus(self, pilot: str, gain_max: float, *,
+                   include_gains: Sequence[float] = ()) -> RootLocus:
+        """:func:`masst.stability.root_locus` of ``pilot``'s unit-gear loop over the gear
+        ratio, from the study's minimal loop (bitwise the same locus)."""
+        lp = self._loop(pilot)
+        return _root_locus(_siso(lp.system, "root_locus"), lp.mp, gain_max,
+                           include_gains=include_gains)
 
     @property
     def pilots(self) -> tuple[str, ...]:
