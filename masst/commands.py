@@ -109,8 +109,10 @@ def _validate(args, out, assembly_path, parse_params) -> int:
         unconnected = [n.removeprefix("mech.") for n in
                        model.metadata.get("unconnected_inputs", [])]
         if unconnected:
-            out(f"  inputs held at zero (unconnected): {len(unconnected)}: "
-                f"{', '.join(unconnected)}")
+            from .describe import unconnected_text
+
+            for line in unconnected_text(unconnected, indent="  "):
+                out(line)
         for name, info in model.metadata.get("unstable_components", {}).items():
             out(f"  unstable component (allowed): {name}, {info['n_poles']} poles with positive "
                 f"real part, up to {info['max_real_rad_s']:+.4g} rad/s")

@@ -16,10 +16,11 @@ unconnected input
 from __future__ import annotations
 
 import re
+import textwrap
 
 from .core.structure import Structure
 
-__all__ = ["ports_of", "params_of", "ports_text", "params_text"]
+__all__ = ["ports_of", "params_of", "ports_text", "params_text", "unconnected_text"]
 
 _MOTION = {"disp": ("m", "rad"), "vel": ("m/s", "rad/s"), "acc": ("m/s^2", "rad/s^2"),
            "force": ("N", "N*m")}
@@ -83,9 +84,57 @@ def ports_text(ports: dict) -> list[str]:
     for key in ("inputs", "outputs"):
         items = [f"{p['name']} [{p['unit'] or '-'}]" for p in ports[key]]
         lines.append(f"assembly {key}: {', '.join(items) if items else 'none'}")
-    un = ports["unconnected_inputs"]
-    lines.append(f"inputs held at zero (unconnected): {len(un)}" + (": " + ", ".join(un)
-                                                                    if un else ""))
+    lines.extend(unconnected_text(ports["unconnected_inputs"]))
+    return lines
+
+
+_DOF_SIGNAL = re.compile(r"^(?P<node>.+)\.(?P<dof>\w+):(?P<kind>\w+)$")
+
+
+def unconnected_text(names, indent: str = "", width: int = 100) -> list[str]:
+    """Text lines naming the unconnected inputs, grouped by component.
+
+    A structure's inputs are grouped further by the DOF set they share: 96 airframe
+    forces read ``airframe (96): {x,y,z,rx,ry,rz}:force at nose, fus_1, ... (16 nodes)``
+    instead of 96 names on one line (``masst ports FILE --json`` lists every name).
+
+    Examples
+    --------
+    >>> for line in unconnected_text(["af.nose.x:force", "af.nose.z:force",
+    ...                               "af.tail.x:force", "af.tail.z:force", "pilot.u"]):
+    ...     print(line)
+    inputs held at zero (unconnected): 5 in 2 components
+      af (4): {x,z}:force at nose, tail (2 nodes)
+      pilot (1): u
+    """
+    names = list(names)
+    if not names:
+        return [f"{indent}inputs held at zero (unconnected): 0"]
+    by_comp: dict[str, list[str]] = {}
+    for n in names:
+        comp, _, rest = n.partition(".")
+        by_comp.setdefault(comp, []).append(rest or n)
+    lines = [f"{indent}inputs held at zero (unconnected): {len(names)} in {len(by_comp)} "
+             f"component{'s' if len(by_comp) != 1 else ''}"]
+    for comp, rests in by_comp.items():
+        nodes: dict[tuple[str, str], list[str]] = {}   # (node, kind) -> DOFs, in order
+        plain = []
+        for r in rests:
+            m = _DOF_SIGNAL.match(r)
+            if m:
+                nodes.setdefault((m["node"], m["kind"]), []).append(m["dof"])
+            else:
+                plain.append(r)
+        groups: dict[str, list[str]] = {}   # "{x,y,z}:force" -> nodes sharing it
+        for (node, kind), dofs in nodes.items():
+            key = (f"{{{','.join(dofs)}}}" if len(dofs) > 1 else dofs[0]) + f":{kind}"
+            groups.setdefault(key, []).append(node)
+        parts = [f"{key} at {', '.join(ns)}" + (f" ({len(ns)} nodes)" if len(ns) > 1 else "")
+                 for key, ns in groups.items()] + ([", ".join(plain)] if plain else [])
+        lines.extend(textwrap.wrap(f"{comp} ({len(rests)}): {'; '.join(parts)}", width=width,
+                                   initial_indent=indent + "  ",
+                                   subsequent_indent=indent + "      ",
+                                   break_on_hyphens=False))
     return lines
 
 

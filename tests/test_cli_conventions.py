@@ -115,7 +115,15 @@ def test_ports_and_params(capsys):
     assert "rotor" in params["rotor_speed"]["used_by"]
     assert main(["validate", "reference"]) == 0
     out = capsys.readouterr().out
-    assert "inputs held at zero (unconnected): " in out and ": airframe.nose.x:force, " in out
+    # grouped by component and DOF set, not ~200 names on one line
+    assert "  inputs held at zero (unconnected): 198 in 6 components\n" in out
+    assert "    airframe (168): {x,y,z,rx,ry,rz}:force at nose, fus_1, " in out
+    assert "    servos (3): theta_0_load, theta_1c_load, theta_1s_load\n" in out
+    assert max(len(line) for line in out.splitlines()[1:]) <= 100
+    # --json keeps every name
+    assert main(["ports", "reference", "--json"]) == 0
+    names = json.loads(capsys.readouterr().out)["unconnected_inputs"]
+    assert len(names) == 198 and "airframe.nose.x:force" in names
 
 
 def test_progress_bars_only_on_a_terminal(tmp_path):
