@@ -199,3 +199,34 @@ def test_best_and_worst_reports_reuse_the_computed_results(tmp_path, monkeypatch
     assert (tmp_path / "with" / "best" / "index.html").exists()
     assert (tmp_path / "with" / "worst" / "index.html").exists()
     assert counts == without  # the two full reports built and swept nothing more
+
+
+def test_html_shows_each_loops_nyquist_plot_and_root_locus(report):
+    results, out = report
+    text = (out / "index.html").read_text(encoding="utf-8")
+    assert results["stability"]
+    for r in results["stability"]:
+        assert f"Nyquist plot of the loop {r.name}" in text
+        assert f"Root locus of the loop {r.name} over the gear ratio" in text
+
+
+def test_an_undefined_phase_margin_is_explained():
+    import dataclasses
+
+    from masst import System
+    from masst.analyses.stability import LoopAssessment, stability_table
+    from masst.stability import population_study
+
+    plant = System.from_zpk([], [-1.0, -1.0], 10.0, inputs=["theta_0"], outputs=["az"],
+                            input_units="rad", output_units="m/s^2", name="toy")
+    pilot = System.from_zpk([], [-1.0], -0.1, inputs=["a"], outputs=["d"], input_units="m/s^2",
+                            output_units="rad", name="lag")
+    # |L| = G 10 k / |j w + 1|^3 <= 1 at G = 0.5, k = 0.1: no gain crossover, PM +inf;
+    # at G = 5 there is one
+    quiet = population_study(plant, {"lag": pilot}, [0.5], library=False)
+    loud = population_study(plant, {"lag": pilot}, [5.0], library=False)
+    base = LoopAssessment("toy", "theta_0", "az", quiet)
+    note = "PM +inf: |L| stays below 1 at every frequency (no gain crossover)"
+    assert any(note in line for line in stability_table([base]))
+    assert not any(note in line for line in
+                   stability_table([dataclasses.replace(base, study=loud)]))
