@@ -71,10 +71,11 @@ def eig_transfer_bound(A, B, C, s, D=None) -> np.ndarray:
 
 def assert_within(actual, desired, bound, what: str = "") -> None:
     """``|actual - desired| <= bound`` entrywise (``bound`` broadcast on the last axis)."""
-    err = np.abs(np.asarray(actual) - np.asarray(desired))
+    err, bound = np.broadcast_arrays(np.abs(np.asarray(actual) - np.asarray(desired)),
+                                     np.asarray(bound, dtype=float))
     ok = err <= bound
-    assert ok.all(), (f"{what}: error {err.max():.3g} exceeds its bound "
-                      f"{np.broadcast_to(bound, err.shape)[~ok].min():.3g}")
+    assert ok.all(), (f"{what}: error {err[~ok].max():.3g} exceeds its bound "
+                      f"{bound[~ok].min():.3g}")
 
 
 def eig_residual_bound(A) -> float:
@@ -306,3 +307,19 @@ def sum_bound(n: int) -> float:
     """Relative rounding bound of numpy's pairwise sum of ``n`` non-negative terms: the
     leaves of up to 128 terms are summed in order, then pairwise (``(128 + log2 n) eps``)."""
     return (128 + np.log2(max(n, 2))) * EPS
+
+
+def evaluate_bound(system, s) -> np.ndarray:
+    """Solve bound of ``System.evaluate(s)``: it balances ``A`` by powers of two
+    (:func:`scipy.linalg.matrix_balance`, exact) before the solve, so the bound is
+    :func:`transfer_bound` of the balanced realization. Shape (len(s),)."""
+    import scipy.linalg
+
+    A = np.asarray(system.A, dtype=float)
+    if A.size == 0:
+        return EPS * np.abs(np.asarray(system.D)).max(initial=0.0) * np.ones(np.size(s))
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Ab = A * scale[None, :] / scale[:, None]
+    Bb = np.asarray(system.B) / scale[:, None]
+    Cb = np.asarray(system.C) * scale[None, :]
+    return transfer_bound(Ab, Bb, Cb, s, system.D)

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, evaluate_bound
 
 from masst import Structure
 from masst.errors import (
@@ -29,9 +30,13 @@ def test_one_dof_frf_closed_form():
         # closed form receptance of m x'' + c x' + k x = F
         h = 1.0 / (k - m * w**2 + 1j * c * w)
         ref = np.array([h, 1j * w * h, -w**2 * h])
-        np.testing.assert_allclose(sys.evaluate(1j * w)[:, 0], ref, rtol=1e-12)
-    # acceleration output has feedthrough 1/m
-    assert sys.D[2, 0] == pytest.approx(1 / m, rel=1e-15)
+        # the solve bound of the first-order system, plus the closed form's few roundings
+        # (k - m w^2 cancels near resonance: eps (k + m w^2) |h|^2 absolute)
+        d_ref = 8 * EPS * (k + m * w**2 + c * w) * abs(h) ** 2 * np.array([1, w, w**2])
+        assert_within(sys.evaluate(1j * w)[:, 0], ref, evaluate_bound(sys, 1j * w) + d_ref,
+                      "receptance")
+    # acceleration output has feedthrough 1/m (one division)
+    assert sys.D[2, 0] == pytest.approx(1 / m, rel=EPS)
 
 
 def test_two_dof_frf_closed_form():
@@ -53,10 +58,15 @@ def test_two_dof_frf_closed_form():
         x1, x2 = -z12 / det, z11 / det
         ref = np.array([x1, x2, 1j * w * x1, -w**2 * x2])
         got = sys.evaluate(1j * w)[:, 0]
-        np.testing.assert_allclose(got[:3], ref[:3], rtol=1e-12)
+        # Cramer's rule: each z errs by ~2 eps |k + m w^2 + c w|, det by 8 eps |z|^2 terms
+        zabs = [abs(k1 + k2) + m1 * w**2 + w * (c1 + c2), abs(k2) + w * c2,
+                abs(k2) + m2 * w**2 + w * c2]
+        d_det = 8 * EPS * (zabs[0] * zabs[2] + zabs[1] ** 2)
+        d_x = (4 * EPS * np.array([zabs[1], zabs[0]]) + np.abs([x1, x2]) * d_det) / abs(det)
+        d_ref = np.array([d_x[0], d_x[1], w * d_x[0], w**2 * d_x[1]])
         # acceleration = M^-1 (F - K x - C v): far below resonance F and K x cancel, so the
-        # attainable accuracy is eps * |F/m| absolute, not relative (1e-14 allows 50 eps)
-        np.testing.assert_allclose(got[3], ref[3], rtol=1e-12, atol=1e-14 / m2)
+        # attainable accuracy is eps |F/m| absolute, not relative: the solve bound covers it
+        assert_within(got, ref, evaluate_bound(sys, 1j * w) + d_ref, "two-DOF receptance")
 
 
 def test_modal_structure_with_phi_and_extra_input():
@@ -67,8 +77,9 @@ def test_modal_structure_with_phi_and_extra_input():
     sys = s.to_system(inputs=["ctrl", "b.z:force"], outputs={"b_acc": "b.z:acc"})
     w = 2 * np.pi * 1.3
     h = 1.0 / (100.0 - w**2 + 0.2j * w)
-    np.testing.assert_allclose(sys.evaluate(1j * w)[0], [-w**2 * 0.5 * 2.0 * h,
-                                                         -w**2 * 0.25 * h], rtol=1e-12)
+    ref = np.array([-w**2 * 0.5 * 2.0 * h, -w**2 * 0.25 * h])
+    d_ref = 8 * EPS * (100.0 + w**2 + 0.2 * w) * abs(h) * np.abs(ref)
+    assert_within(sys.evaluate(1j * w)[0], ref, evaluate_bound(sys, 1j * w) + d_ref, "modal")
     assert sys.outputs == ("b_acc",) and sys.input_units == ("rad", "N")
 
 
@@ -147,8 +158,11 @@ def test_undamped_modes_and_nodes():
                   nodes={"a": (0, 0, 0), "b": (1.0, 0, 0)}, name="m")
     f, V = s.undamped_modes()
     # eigenvalues of [[2,-1],[-1,2]] are 1 and 3 (rad/s)^2
-    np.testing.assert_allclose(f, np.sqrt([1.0, 3.0]) / (2 * np.pi), rtol=1e-14)
-    np.testing.assert_allclose(V.T @ V, np.eye(2), atol=1e-14)
+    # symmetric eigenproblem: |d lambda| <= c n eps |K| (Weyl); f = sqrt(lambda) / 2 pi
+    # halves the relative error; eigenvectors orthonormal to c n eps
+    lam_err = 10 * 2 * EPS * 3.0
+    np.testing.assert_allclose(f, np.sqrt([1.0, 3.0]) / (2 * np.pi), rtol=lam_err / 2 + 4 * EPS)
+    np.testing.assert_allclose(V.T @ V, np.eye(2), atol=10 * 2 * EPS)
     assert s.nodes["b"] == (1.0, 0.0, 0.0)
     with pytest.raises(ValidationError, match="node 'c' needs 3 finite coordinates"):
         s.replace(nodes={"c": (0, 0)})

@@ -3,6 +3,7 @@
 import control
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, evaluate_bound, polynomial_eval_bound
 
 from masst import System
 from masst.errors import (
@@ -105,9 +106,12 @@ def test_from_control_rejects_discrete():
 
 def test_poles_dc_gain_against_control(sys322):
     ss = sys322.to_control()
-    np.testing.assert_allclose(np.sort_complex(sys322.poles()), np.sort_complex(ss.poles()),
-                               rtol=1e-12)
-    np.testing.assert_allclose(sys322.dc_gain(), ss.dcgain(), rtol=1e-12)
+    # the same eigenproblem and the same solve at s = 0 by two libraries: twice each bound
+    ref, bound = eigenvalues_and_bounds(sys322.A)
+    order = np.lexsort((ref.imag, ref.real))
+    assert_within(np.sort_complex(ss.poles()), ref[order], bound[order], "python-control poles")
+    assert_within(np.sort_complex(sys322.poles()), ref[order], bound[order], "poles")
+    assert_within(sys322.dc_gain(), ss.dcgain(), 2 * evaluate_bound(sys322, 0.0), "DC gain")
 
 
 def test_dc_gain_with_integrator():
@@ -121,12 +125,16 @@ def test_permute_and_transform_preserve_response(sys322):
     ref = sys322.evaluate(s)
     perm = sys322.permute_states(["x2", "x0", "x1"])
     assert perm.states == ("x2", "x0", "x1")
-    np.testing.assert_allclose(perm.evaluate(s), ref, rtol=1e-13)
+    # tolerances: the two realizations' solve bounds (a permutation is exact, so its
+    # bound is the same); T^-1 A T by a solve and products: c n eps cond(T) |A| |T|
+    assert_within(perm.evaluate(s), ref, 2 * evaluate_bound(sys322, s), "permuted")
     T = np.array([[1.0, 2.0, 0.0], [0.0, 1.0, 0.5], [0.3, 0.0, 1.0]])
     tr = sys322.transform(T)
     # x = T z: A' = T^-1 A T
-    np.testing.assert_allclose(T @ tr.A, sys322.A @ T, atol=1e-12)
-    np.testing.assert_allclose(tr.evaluate(s), ref, rtol=1e-12)
+    d_a = 10 * 3 * EPS * np.linalg.cond(T) * np.linalg.norm(sys322.A, 2) * np.linalg.norm(T, 2)
+    assert_within(T @ tr.A, sys322.A @ T, d_a * np.linalg.norm(T, 2), "T A' = A T")
+    assert_within(tr.evaluate(s), ref, evaluate_bound(tr, s) + evaluate_bound(sys322, s),
+                  "transformed")
     with pytest.raises(ValidationError, match="singular"):
         sys322.transform(np.zeros((3, 3)))
     with pytest.raises(ValidationError, match="exactly once"):
@@ -139,9 +147,13 @@ def test_gain_and_transfer_function():
     h = System.from_transfer_function([4.02, 555.4], [1, 13.31, 555.4], inputs=["u"],
                                       outputs=["y"])
     s = 2j * np.pi * 3.0
-    # reference: the rational function evaluated directly
-    np.testing.assert_allclose(h.evaluate(s)[0, 0], (4.02 * s + 555.4) / (s**2 + 13.31 * s + 555.4),
-                               rtol=1e-13)
+    # reference: the rational function evaluated directly (Horner bounds of both
+    # polynomials, plus the realization's solve bound)
+    num, den = [4.02, 555.4], [1, 13.31, 555.4]
+    ref = np.polyval(num, s) / np.polyval(den, s)
+    d_ref = abs(ref) * (polynomial_eval_bound(num, s) / abs(np.polyval(num, s))
+                        + polynomial_eval_bound(den, s) / abs(np.polyval(den, s)) + 2 * EPS)
+    assert_within(h.evaluate(s)[0, 0], ref, evaluate_bound(h, s) + d_ref, "tf")
     with pytest.raises(ValidationError, match="improper"):
         System.from_transfer_function([1, 0, 0], [1, 1])
 
@@ -155,7 +167,8 @@ def test_zpk_cascade_matches_factored_formula():
         s = 2j * np.pi * f
         ref = G * (s - z) * (s - np.conj(z)) / ((s - p1) * (s - np.conj(p1)) * (s - p2)
                                                  * (s - np.conj(p2)))
-        np.testing.assert_allclose(h.evaluate(s)[0, 0], ref, rtol=1e-12)
+        # (the factored formula: 13 operations of eps each; the cascade's solve bound)
+        assert_within(h.evaluate(s)[0, 0], ref, evaluate_bound(h, s) + 16 * EPS * abs(ref), "zpk")
     with pytest.raises(ValidationError, match="conjugate"):
         System.from_zpk([], [-1 + 1j], 1.0)
     with pytest.raises(ValidationError, match="improper"):
@@ -168,7 +181,7 @@ def test_zpk_real_poles_and_zero_pair():
     h = System.from_zpk([z, np.conj(z)], [-2.0, -5.0, -7.0], 3.0)
     s = 1.7j
     ref = 3.0 * (s - z) * (s - np.conj(z)) / ((s + 2) * (s + 5) * (s + 7))
-    np.testing.assert_allclose(h.evaluate(s)[0, 0], ref, rtol=1e-13)
+    assert_within(h.evaluate(s)[0, 0], ref, evaluate_bound(h, s) + 16 * EPS * abs(ref), "zpk")
 
 
 def test_evaluate_at_pole():
@@ -196,10 +209,13 @@ def test_badly_scaled_states_are_not_mistaken_for_poles():
     # the closed form 1e12 / (s^2 + s + 1e3) is the reference
     A = np.array([[0.0, 1e12], [-1e-9, -1.0]])
     s = System(A, [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]], inputs=["u"], outputs=["y"])
+    # tolerance: the solve bound of the balanced realization that evaluate uses (unbalanced,
+    # the normwise bound would be 1e12 times larger)
     for w in (858.0, 31.6, 0.1):
-        np.testing.assert_allclose(s.evaluate(1j * w)[0, 0], 1e12 / ((1j * w) ** 2 + 1j * w + 1e3),
-                                   rtol=1e-12)
-    np.testing.assert_allclose(s.dc_gain(), [[1e9]], rtol=1e-12)
+        ref = 1e12 / ((1j * w) ** 2 + 1j * w + 1e3)
+        assert_within(s.evaluate(1j * w)[0, 0], ref, evaluate_bound(s, 1j * w) + 8 * EPS * abs(ref),
+                      f"badly scaled at {w} rad/s")
+    assert_within(s.dc_gain(), [[1e9]], evaluate_bound(s, 0.0), "badly scaled DC gain")
 
 
 def test_a_rigid_body_pair_split_by_rounding_is_not_growing():
@@ -213,6 +229,8 @@ def test_a_rigid_body_pair_split_by_rounding_is_not_growing():
     stiff = [[0.0, 1.0], [-1e6, -10.0]]
     split = System(scipy.linalg.block_diag(stiff, [[0.0, 1.0], [1e-14, 0.0]]), np.ones((4, 1)),
                    np.ones((1, 4)), [[0.0]])
+    # (+-sqrt(1e-14): the pair's own rounding is far below 1e-13 relative to its size here,
+    # since the 2x2 block is exact and decoupled)
     assert split.poles().real.max() == pytest.approx(1e-7, rel=1e-6)
     assert split.unstable_poles().size == 0 and unstable_warning(split) is None
     slow = System(scipy.linalg.block_diag(stiff, [[1e-7]]), np.ones((3, 1)), np.ones((1, 3)),
