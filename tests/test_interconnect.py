@@ -3,6 +3,7 @@
 import control
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, evaluate_bound, transfer_bound
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -36,10 +37,16 @@ def test_feedback_equals_python_control_strictly_proper():
     ours = interconnect([P, K], [("P.y0", "K.u0"), ("-K.y0", "P.u0")],
                         inputs=[("r", "P.u0")], outputs=[("y", "P.y0")])
     ref = control.feedback(P.to_control(), K.to_control())
+    # two realizations of one closed loop: both solve bounds, both eigenvalue bounds
     for s in S_POINTS:
-        np.testing.assert_allclose(ours.evaluate(s), ref(s).reshape(1, 1), rtol=1e-12)
-    np.testing.assert_allclose(np.sort_complex(ours.poles()), np.sort_complex(ref.poles()),
-                               rtol=1e-10)
+        bound = evaluate_bound(ours, s) + transfer_bound(ref.A, ref.B, ref.C, s, ref.D)
+        assert_within(ours.evaluate(s), ref(s).reshape(1, 1), bound, "feedback")
+    lam, b_ours = eigenvalues_and_bounds(ours.A)
+    _, b_ref = eigenvalues_and_bounds(ref.A)
+    order = np.lexsort((lam.imag, lam.real))
+    assert_within(np.sort_complex(ref.poles()), lam[order], b_ref.max() + b_ours[order],
+                  "closed-loop poles")
+    assert_within(np.sort_complex(ours.poles()), lam[order], b_ours[order], "poles")
 
 
 def test_interconnect_equals_python_control_mimo():
@@ -54,7 +61,8 @@ def test_interconnect_equals_python_control_mimo():
         connections=[["K.u0", "P.y0"], ["K.u1", "P.y1"], ["P.u0", "-K.y0"], ["P.u1", "-K.y1"]],
         inplist=["P.u0", "P.u1"], outlist=["P.y0", "P.y1", "K.y0"])
     for s in S_POINTS:
-        np.testing.assert_allclose(ours.evaluate(s), ref(s), rtol=1e-11, atol=1e-14)
+        bound = evaluate_bound(ours, s) + transfer_bound(ref.A, ref.B, ref.C, s, ref.D)
+        assert_within(ours.evaluate(s), ref(s), bound, "interconnect")
 
 
 def test_feedthrough_loop_solved_exactly_where_python_control_refuses():
@@ -71,7 +79,11 @@ def test_feedthrough_loop_solved_exactly_where_python_control_refuses():
     for s in S_POINTS:
         # closed form y/r = G / (1 + G K) from the blocks' own responses
         g, k = P.evaluate(s)[0, 0], K.evaluate(s)[0, 0]
-        np.testing.assert_allclose(ours.evaluate(s)[0, 0], g / (1 + g * k), rtol=1e-12)
+        dg, dk = evaluate_bound(P, s)[0], evaluate_bound(K, s)[0]
+        q = abs(1 + g * k)
+        d_ref = dg / q**2 + abs(g) ** 2 * dk / q**2 + 4 * EPS * abs(g) / q   # d(g / (1 + g k))
+        assert_within(ours.evaluate(s)[0, 0], g / (1 + g * k), evaluate_bound(ours, s) + d_ref,
+                      "feedthrough loop")
 
 
 def test_structure_in_signal_graph_with_acceleration_feedback():
@@ -84,8 +96,10 @@ def test_structure_in_signal_graph_with_acceleration_feedback():
     sys = interconnect([body, gain], [("body.p.z:acc", "pilot.a"), ("-pilot.f", "body.p.z:force")],
                        inputs=[("r", "body.p.z:force")], outputs=[("x", "body.p.z:disp")])
     for s in S_POINTS:
-        np.testing.assert_allclose(sys.evaluate(s)[0, 0], 1 / ((m + g) * s**2 + c * s + k),
-                                   rtol=1e-12)
+        ref = 1 / ((m + g) * s**2 + c * s + k)
+        d_ref = 8 * EPS * ((m + g) * abs(s) ** 2 + c * abs(s) + k) * abs(ref) ** 2
+        assert_within(sys.evaluate(s)[0, 0], ref, evaluate_bound(sys, s) + d_ref,
+                      "acceleration feedback")
 
 
 def test_singular_loop_names_signals():
@@ -160,8 +174,10 @@ def test_append_has_union_of_poles(pair):
     g1, g2 = pair
     both = append(g1, g2)
     ref = np.concatenate([g1.poles(), g2.poles()])
-    np.testing.assert_allclose(np.sort_complex(both.poles()), np.sort_complex(ref), rtol=1e-9,
-                               atol=1e-12)
+    # the block diagonal's eigenvalues are each block's: both Wilkinson bounds
+    d = eigenvalues_and_bounds(g1.A)[1].max() + eigenvalues_and_bounds(g2.A)[1].max()
+    d += eigenvalues_and_bounds(both.A)[1].max()
+    assert_within(np.sort_complex(both.poles()), np.sort_complex(ref), d, "appended poles")
 
 
 @settings(max_examples=25, deadline=None)
@@ -172,11 +188,20 @@ def test_series_and_feedback_identities(pair):
     fb = feedback(g1, g2)
     for s in (0.7j, 0.2 + 3.0j):
         G1, G2 = g1.evaluate(s), g2.evaluate(s)
-        np.testing.assert_allclose(ser.evaluate(s), G2 @ G1, rtol=1e-9, atol=1e-12)
-        eye = np.eye(G1.shape[0])
+        d1, d2 = evaluate_bound(g1, s)[0], evaluate_bound(g2, s)[0]
+        n1, n2 = np.linalg.norm(G1, 2), np.linalg.norm(G2, 2)
+        m = G1.shape[0]
+        d12 = n2 * d1 + n1 * d2 + 2 * m * EPS * n1 * n2          # bound on G2 G1
+        assert_within(ser.evaluate(s), G2 @ G1, evaluate_bound(ser, s) + d12, "series")
+        eye = np.eye(m)
         if np.linalg.cond(eye + G2 @ G1) < 1e8:
             ref = G1 @ np.linalg.inv(eye + G2 @ G1)
-            np.testing.assert_allclose(fb.evaluate(s), ref, rtol=1e-7, atol=1e-10)
+            # d(G1 M^-1) = dG1 M^-1 - G1 M^-1 dM M^-1 (first order), plus the inverse's
+            # own c m eps cond(M) and the product
+            mi = np.linalg.norm(np.linalg.inv(eye + G2 @ G1), 2)
+            d_ref = (d1 * mi + n1 * mi**2 * d12
+                     + 10 * m * EPS * np.linalg.cond(eye + G2 @ G1) * np.linalg.norm(ref, 2))
+            assert_within(fb.evaluate(s), ref, evaluate_bound(fb, s) + d_ref, "feedback")
 
 
 def test_feedthrough_chain_without_loop_is_solved_by_products():
@@ -193,6 +218,6 @@ def test_feedthrough_chain_without_loop_is_solved_by_products():
     np.testing.assert_array_equal(sys.C, [[-24.0]])
     np.testing.assert_array_equal(sys.D, [[-4.0]])
     N = np.array([[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [0.0, -2.0, 0.0]])
-    np.testing.assert_allclose(_feedforward_inverse(N), np.linalg.inv(np.eye(3) - N),
-                               rtol=0, atol=1e-15)
+    # small dyadic entries: every operation of both is exact
+    np.testing.assert_array_equal(_feedforward_inverse(N), np.linalg.inv(np.eye(3) - N))
     assert _feedforward_inverse(np.array([[0.0, 1.0], [0.5, 0.0]])) is None     # a loop
