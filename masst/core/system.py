@@ -414,10 +414,15 @@ class System:
 
     # -- analysis ----------------------------------------------------------------
     def poles(self) -> np.ndarray:
-        """Eigenvalues of ``A`` (rad/s), complex array of length n."""
+        """Eigenvalues of ``A`` (rad/s), complex array of length n (computed on one BLAS
+        thread: the same digits for every thread count, and two OpenBLAS threads made
+        the eigenvalues of a 131-state model 30-50 times slower on a loaded machine)."""
         if self.n_states == 0:
             return np.zeros(0, dtype=complex)
-        return scipy.linalg.eigvals(self._A)
+        from .blas import single_blas_thread
+
+        with single_blas_thread():
+            return scipy.linalg.eigvals(self._A)
 
     def is_stable(self, tol: float = 0.0, rtol: float = 1e-9) -> bool:
         """True when every pole has ``Re p < -tol - rtol max(1, |p|)`` (strictly stable).

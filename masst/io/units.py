@@ -5,6 +5,13 @@ registry for the process, created on first use (pint registries are
 expensive and quantities of different registries do not mix). Note pint's
 spellings: ``g`` is the gram — write standard gravity as ``g_0``; ``%`` and
 ``percent`` are 0.01; ``rpm`` converts to rad/s (1 rev = 2 pi rad).
+
+The conversions between the units MASST-py's files and tests write most often are
+tabled (:mod:`masst.io.unit_table`, generated from pint's default registry): for
+those, :func:`convert` multiplies by pint's own conversion factor, exactly what pint
+does (``value * factor``, bit for bit; a test checks every entry against pint), and
+:func:`si_unit` returns pint's string, without importing pint and building its
+registry (about 1.3 s). Any other unit, and every error, goes through pint.
 """
 
 from __future__ import annotations
@@ -15,6 +22,8 @@ import re
 from collections.abc import Mapping
 
 from ..errors import UnitError
+from .unit_table import FACTORS as _FACTORS
+from .unit_table import SI_UNITS as _SI_UNITS
 
 __all__ = ["number_and_unit", "convert", "parse_quantity", "si_unit", "finite_number"]
 
@@ -79,6 +88,18 @@ def convert(value: float, unit: str, target: str) -> float:
     """
     if not unit or unit == target:
         return float(value)
+    factor = _FACTORS.get((unit, target))
+    if factor is None:
+        return _convert_by_pint(value, unit, target)
+    value = finite_number(value)
+    out = value * factor   # pint's arithmetic for multiplicative units
+    if not math.isfinite(out):
+        raise UnitError(f"{value:g} {unit} is not a finite number in {target}")
+    return out
+
+
+def _convert_by_pint(value: float, unit: str, target: str) -> float:
+    """:func:`convert` by pint's default registry (for units not in the table)."""
     import pint
 
     ureg = _registry()
@@ -114,6 +135,12 @@ def si_unit(unit: str) -> str:
     """
     if not unit:
         return ""
+    si = _SI_UNITS.get(unit)
+    return si if si is not None else _si_unit_by_pint(unit)
+
+
+def _si_unit_by_pint(unit: str) -> str:
+    """:func:`si_unit` by pint's default registry (for units not in the table)."""
     import pint
 
     try:
