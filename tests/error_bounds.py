@@ -323,3 +323,4 @@ def evaluate_bound(system, s) -> np.ndarray:
     Bb = np.asarray(system.B) / scale[:, None]
     Cb = np.asarray(system.C) * scale[None, :]
     return transfer_bound(Ab, Bb, Cb, s, system.D)
+

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.sparse
+from error_bounds import EPS, assert_within
 
 import masst
 from masst.errors import DimensionError, MatrixPropertyError, NameLookupError, ValidationError
@@ -72,15 +73,26 @@ def test_cantilever_with_all_interior_modes_is_exact():
     ni = fe.n_dof - 6
     cb = craig_bampton(fe.M.toarray(), fe.K.toarray(), root, ni, dofs=fe.dofs)
     # T is square and invertible: clamped (eta block) and free-free spectra are exact
-    w_clamped = scipy.linalg.eigh(fe.K.toarray()[6:, 6:], fe.M.toarray()[6:, 6:],
-                                  eigvals_only=True)
-    np.testing.assert_allclose((2 * np.pi * cb.freq_hz) ** 2, w_clamped, rtol=1e-10)
-    w_full = scipy.linalg.eigh(fe.K.toarray(), fe.M.toarray(), eigvals_only=True)
-    w_cb = scipy.linalg.eigh(cb.K, cb.M, eigvals_only=True)
-    np.testing.assert_allclose(w_cb[6:], w_full[6:], rtol=1e-9)
-    # the full-order transformation reproduces the FE matrices: T^-T M_cb T^-1 = M
+    # tolerances: residual bounds (eigenvalue_error_bounds) of each side's eigenpairs in
+    # the FE pencil itself; the CB pairs are mapped back by T, so the rounding of forming
+    # T^T K T is inside their residuals (simple, well separated modes: paired by order)
+    K, M = fe.K.toarray(), fe.M.toarray()
+    w_clamped, V_c = scipy.linalg.eigh(K[6:, 6:], M[6:, 6:])
+    lam_cb = (2 * np.pi * cb.freq_hz) ** 2
+    Phi = cb.T[6:, 6:]                      # the fixed-interface modes on the interior DOFs
+    d_clamped = (eigenvalue_error_bounds(K[6:, 6:], M[6:, 6:], V_c, w_clamped)
+                 + eigenvalue_error_bounds(K[6:, 6:], M[6:, 6:], Phi, lam_cb))
+    assert_within(lam_cb, w_clamped, d_clamped + 4 * EPS * lam_cb, "clamped eigenvalues")
+    w_full, V_f = scipy.linalg.eigh(K, M)
+    w_cb, V_cb = scipy.linalg.eigh(cb.K, cb.M)
+    d_cb = (eigenvalue_error_bounds(K, M, V_f, w_full)
+            + eigenvalue_error_bounds(K, M, cb.T @ V_cb, w_cb))
+    assert_within(w_cb[6:], w_full[6:], d_cb[6:], "CB vs full eigenvalues")
+    # the full-order transformation reproduces the FE matrices: T^-T M_cb T^-1 = M, to the
+    # rounding of the products and the inverse (c n eps cond(T)^2 |M|)
     Ti = np.linalg.inv(cb.T)
-    np.testing.assert_allclose(Ti.T @ cb.M @ Ti, fe.M.toarray(), atol=1e-10 * abs(fe.M).max())
+    d_m = 10 * fe.n_dof * EPS * np.linalg.cond(cb.T) ** 2 * np.linalg.norm(M, 2)
+    assert_within(Ti.T @ cb.M @ Ti, M, d_m, "T^-T M_cb T^-1")
 
 
 def test_truncation_error_decreases_monotonically():
@@ -164,7 +176,7 @@ def test_damping_and_structure_view():
     root = [f"n0.{c}" for c in COMPS]
     cb = craig_bampton(fe.M, fe.K, root, 3, dofs=fe.dofs, damping=0.02, nodes=fe.nodes)
     w = 2 * np.pi * cb.freq_hz
-    np.testing.assert_allclose(np.diag(cb.C)[6:], 2 * 0.02 * w, rtol=1e-14)
+    np.testing.assert_allclose(np.diag(cb.C)[6:], 2 * 0.02 * w, rtol=4 * EPS)   # 2 zeta w
     assert np.all(cb.C[:6] == 0)
     s = cb.to_structure("beam", outputs=["n6.z"])
     assert s.dofs == tuple(root) + ("n6.z",)
@@ -188,8 +200,15 @@ def test_recovered_response_matches_full_model():
     f = np.zeros(fe.n_dof)
     f[fe.dofs.index("n4.z")] = 1.0
     u = np.linalg.solve(Kd, f)
-    np.testing.assert_allclose(u_cb, u[[fe.dofs.index("n0.z"), fe.dofs.index("n4.z")]],
-                               rtol=1e-8)
+    # two backward-stable solves: c n eps cond |u| each (the CB one in T's coordinates,
+    # whose forming adds |T|^2 times the FE matrices' rounding)
+    Kc = s.K - omega**2 * s.M
+    t2 = np.linalg.norm(cb.T, 2) ** 2
+    d_full = 10 * fe.n_dof * EPS * np.linalg.cond(Kd) * np.linalg.norm(u)
+    d_cb = (10 * fe.n_dof * EPS * np.linalg.cond(Kc) * t2 * np.linalg.norm(H_cb)
+            * np.linalg.norm(s.Phi, 2))
+    assert_within(u_cb, u[[fe.dofs.index("n0.z"), fe.dofs.index("n4.z")]], d_full + d_cb,
+                  "recovered response")
 
 
 def test_import_reduced_model_in_any_order():
@@ -203,8 +222,19 @@ def test_import_reduced_model_in_any_order():
     np.testing.assert_array_equal(imp.M, cb.M)
     np.testing.assert_array_equal(imp.K, cb.K)
     # reference: the reduction's own fixed-interface frequencies
-    np.testing.assert_allclose(imp.freq_hz, cb.freq_hz, rtol=1e-9)
-    np.testing.assert_allclose(np.diag(imp.C)[6:], 2 * 0.01 * 2 * np.pi * cb.freq_hz, rtol=1e-9)
+    # the imported fixed-interface frequencies read the reduced interior block (T^T K T,
+    # diagonal to rounding): its unit vectors' residual bound there, and the reduction's
+    # modes' residual bound in the FE interior pencil
+    K, M = fe.K.toarray(), fe.M.toarray()
+    inner = [k for k, d in enumerate(fe.dofs) if d not in bnd]
+    lam_imp, lam_cb = (2 * np.pi * imp.freq_hz) ** 2, (2 * np.pi * cb.freq_hz) ** 2
+    d_lam = (eigenvalue_error_bounds(cb.K[6:, 6:], cb.M[6:, 6:], np.eye(5), lam_imp)
+             + eigenvalue_error_bounds(K[np.ix_(inner, inner)], M[np.ix_(inner, inner)],
+                                       cb.T[inner, 6:], lam_cb))
+    rel = d_lam / lam_cb / 2 + 4 * EPS           # f = sqrt(lam) / 2 pi halves the relative error
+    assert_within(imp.freq_hz, cb.freq_hz, rel * cb.freq_hz, "imported frequencies")
+    assert_within(np.diag(imp.C)[6:], 2 * 0.01 * 2 * np.pi * cb.freq_hz,
+                  (rel + 8 * EPS) * 2 * 0.01 * 2 * np.pi * cb.freq_hz, "imported damping")
     assert imp.T is None and imp.metadata["code"] == "test"
     with pytest.raises(ValidationError, match="has no T"):
         imp.to_structure("x", outputs=["n3.z"])
