@@ -324,3 +324,16 @@ def evaluate_bound(system, s) -> np.ndarray:
     Cb = np.asarray(system.C) * scale[None, :]
     return transfer_bound(Ab, Bb, Cb, s, system.D)
 
+
+
+def sweep_bound(system, freq_hz, method: str) -> np.ndarray:
+    """Bound on ``masst.frequency_response(system, freq_hz)`` (the whole block, per
+    frequency) for the ``method`` it reports: a pole-residue sum where the method starts
+    with ``eig`` (the larger of that bound and the solve bound, for the clustered part),
+    a Schur/Hessenberg solve otherwise."""
+    s = 2j * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
+    A, B, C, D = system.A, system.B, system.C, system.D
+    solve = transfer_bound(A, B, C, s, D)
+    if method.startswith("eig"):
+        return np.maximum(solve, eig_transfer_bound(A, B, C, s, D))
+    return solve

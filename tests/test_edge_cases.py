@@ -8,6 +8,7 @@ constructors and functions. Every expected value is a closed form stated beside 
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, evaluate_bound, sweep_bound
 
 import masst
 from masst import Structure, System, frequency_response
@@ -36,9 +37,11 @@ def osc(k=400.0, m=1.0, c=2.0, name="osc"):
 def test_rigid_body_modes_give_zero_frequency_poles_at_zero_and_inf_at_0_hz():
     s = chain2()
     f_hz, _ = s.undamped_modes()
-    # closed form: 0 and sqrt(k (m1 + m2) / (m1 m2)) / 2 pi
-    np.testing.assert_allclose(f_hz, [0.0, np.sqrt(300.0 * 3.0 / 2.0) / TWO_PI], rtol=1e-12,
-                               atol=0.0)
+    # closed form: 0 and sqrt(k (m1 + m2) / (m1 m2)) / 2 pi; the symmetric pencil's bound
+    # c n eps (|K| + lam |M|) |M^-1| (Golub and Van Loan section 8.7) on lam, halved for f
+    lam = 300.0 * 3.0 / 2.0
+    rel = 10 * 2 * EPS * (600.0 + lam * 2.0) * 1.0 / lam / 2 + 4 * EPS
+    np.testing.assert_allclose(f_hz, [0.0, np.sqrt(lam) / TWO_PI], rtol=rel, atol=0.0)
     sys = s.to_system(inputs=["m1.z:force"], outputs=["m1.z:disp", "m2.z:acc"])
     assert not sys.is_stable()            # poles at 0: not strictly stable ...
     assert sys.unstable_poles().size == 0  # ... but no growing mode either
@@ -46,8 +49,10 @@ def test_rigid_body_modes_give_zero_frequency_poles_at_zero_and_inf_at_0_hz():
     fr = frequency_response(sys, [0.0, 1.0])
     assert fr.at_pole.tolist() == [True, False] and "at a pole set to inf" in fr.method
     assert np.isinf(fr.get("m1.z:disp", "m1.z:force")[0])
-    # reference at 1 Hz: the dense solve of System.evaluate
-    np.testing.assert_allclose(fr.response[:, :, 1], sys.evaluate(TWO_PI * 1j), rtol=1e-12)
+    # reference at 1 Hz: the dense solve of System.evaluate (both bounds)
+    assert_within(fr.response[:, :, 1], sys.evaluate(TWO_PI * 1j),
+                  sweep_bound(sys, 1.0, fr.method)[0] + evaluate_bound(sys, TWO_PI * 1j)[0],
+                  "rigid-body sweep at 1 Hz")
     with pytest.raises(ValidationError, match="frequencies 0 Hz are poles"):
         frequency_response(sys, [0.0, 1.0], at_pole="raise")
 
@@ -60,15 +65,20 @@ def test_repeated_eigenvalues_of_identical_oscillators():
     sys = System(A, np.vstack([a.B, a.B]), np.hstack([a.C[:1], a.C[:1]]), [[0.0]],
                  inputs=["f"], outputs=["x"], name="twins")
     p = np.sort_complex(sys.poles())
-    np.testing.assert_allclose(p[::2], p[1::2], rtol=1e-12)  # repeated
+    _, bound = eigenvalues_and_bounds(A)      # a semisimple double pole: finite conditions
+    assert_within(p[::2], p[1::2], 2 * bound.max(), "repeated poles")
     f = np.linspace(0.1, 10.0, 300)
     fr = frequency_response(sys, f)
-    # closed form: 2 / (k - m w^2 + j c w)
+    # closed form: 2 / (k - m w^2 + j c w), to its rounding (k - m w^2 cancels near w_n)
     w = TWO_PI * f
-    np.testing.assert_allclose(fr.get("x", "f"), 2.0 / (400.0 - w ** 2 + 2j * w), rtol=1e-11)
-    # repeated undamped frequencies of a Structure (a symmetric two-mass system on two springs)
+    ref = 2.0 / (400.0 - w ** 2 + 2j * w)
+    d_ref = 8 * EPS * (400.0 + w ** 2 + 2 * w) * np.abs(ref) ** 2 / 2
+    assert_within(fr.get("x", "f"), ref, sweep_bound(sys, f, fr.method) + d_ref, "twins")
+    # repeated undamped frequencies of a Structure (a symmetric two-mass system on two springs):
+    # Weyl, c n eps |K| on lam = 100, halved for f
     twin = Structure(np.eye(2), np.zeros((2, 2)), 100.0 * np.eye(2), dofs=["a.z", "b.z"])
-    np.testing.assert_allclose(twin.undamped_modes()[0], [10 / TWO_PI] * 2, rtol=1e-12)
+    np.testing.assert_allclose(twin.undamped_modes()[0], [10 / TWO_PI] * 2,
+                               rtol=10 * 2 * EPS / 2 + 4 * EPS)
 
 
 def test_defective_eigenvalue_falls_back_from_the_pole_residue_sum_and_says_so():
@@ -79,7 +89,9 @@ def test_defective_eigenvalue_falls_back_from_the_pole_residue_sum_and_says_so()
     fr = masst.frequency_response(sys, f)
     assert fr.method.startswith("schur") and "eigenvector condition" in fr.method
     s = TWO_PI * 1j * f
-    np.testing.assert_allclose(fr.get("y", "u"), 1.0 / (s + 1.0) ** 2, rtol=1e-12)
+    ref = 1.0 / (s + 1.0) ** 2
+    assert_within(fr.get("y", "u"), ref, sweep_bound(sys, f, fr.method) + 4 * EPS * np.abs(ref),
+                  "Jordan block")
 
 
 def test_ill_conditioned_eigenvectors_fall_back_and_keep_accuracy():
@@ -92,9 +104,11 @@ def test_ill_conditioned_eigenvectors_fall_back_and_keep_accuracy():
     cond = float(fr.method.split("eigenvector condition ")[1].split(" ")[0])
     assert fr.method.startswith("schur") and cond > 1e5
     s = TWO_PI * 1j * f
-    # closed form 1 / ((s + 1)(s + 1 + eps)); the Schur path loses nothing to cond(V)
-    np.testing.assert_allclose(fr.get("y", "u"), 1.0 / ((s + 1.0) * (s + 1.0 + eps)),
-                               rtol=1e-12)
+    # closed form 1 / ((s + 1)(s + 1 + eps)); the Schur path loses nothing to cond(V): its
+    # solve bound, not the pole-residue one (which cond(V) = 1e9 would inflate)
+    ref = 1.0 / ((s + 1.0) * (s + 1.0 + eps))
+    assert_within(fr.get("y", "u"), ref, sweep_bound(sys, f, fr.method) + 4 * EPS * np.abs(ref),
+                  "nearly defective")
 
 
 # -- damping: zero, negative; unstable components ----------------------------------------
@@ -104,8 +118,10 @@ def test_zero_damping_is_marginal_and_the_natural_frequency_is_a_pole():
     fn = np.sqrt(400.0) / TWO_PI
     fr = frequency_response(sys, [1.0, fn])
     w = TWO_PI
-    np.testing.assert_allclose(fr.get("m.z:disp", "m.z:force")[0], 1 / (400.0 - w ** 2),
-                               rtol=1e-13)   # closed form 1 / (k - m w^2)
+    ref = 1 / (400.0 - w ** 2)                # closed form 1 / (k - m w^2)
+    assert_within(fr.get("m.z:disp", "m.z:force")[0], ref,
+                  sweep_bound(sys, 1.0, fr.method)[0] + 4 * EPS * (400.0 + w ** 2) * ref ** 2,
+                  "undamped receptance")
     assert fr.at_pole.tolist() == [False, True]
     assert np.isinf(fr.get("m.z:disp", "m.z:force")[1])
     with pytest.raises(ValidationError, match="are poles"):
@@ -116,15 +132,20 @@ def test_negative_damping_is_allowed_and_flagged():
     m, k, c = 2.0, 800.0, -4.0
     sys = osc(k=k, m=m, c=c)
     growing = sys.unstable_poles()
-    # closed form: Re p = -c / (2 m) = +1 rad/s, |Im p| = sqrt(k/m - (c/2m)^2)
-    np.testing.assert_allclose(growing.real, [1.0, 1.0], rtol=1e-12)
-    np.testing.assert_allclose(np.abs(growing.imag), np.sqrt(k / m - 1.0), rtol=1e-12)
+    # closed form: Re p = -c / (2 m) = +1 rad/s, |Im p| = sqrt(k/m - (c/2m)^2), each within
+    # the poles' Wilkinson bound
+    d = eigenvalues_and_bounds(sys.A)[1].max() + 4 * EPS * np.sqrt(k / m)
+    assert_within(growing.real, [1.0, 1.0], d, "growth rate")
+    assert_within(np.abs(growing.imag), np.sqrt(k / m - 1.0), d, "frequency")
     assert not sys.is_stable()
     # the frequency response of an unstable system is still defined: 1 / (k - m w^2 + j c w)
     f = np.array([0.5, 3.0])
     w = TWO_PI * f
-    np.testing.assert_allclose(frequency_response(sys, f).get("m.z:disp", "m.z:force"),
-                               1 / (k - m * w ** 2 + 1j * c * w), rtol=1e-12)
+    fr = frequency_response(sys, f)
+    ref = 1 / (k - m * w ** 2 + 1j * c * w)
+    d_ref = 8 * EPS * (k + m * w ** 2 + abs(c) * w) * np.abs(ref) ** 2
+    assert_within(fr.get("m.z:disp", "m.z:force"), ref, sweep_bound(sys, f, fr.method) + d_ref,
+                  "negative damping")
 
 
 def test_unstable_component_in_an_assembly_is_flagged_in_metadata_and_by_validate(tmp_path,
