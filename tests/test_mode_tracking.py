@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import EPS
 
 from masst import Structure, System
 from masst.errors import DimensionError, ModeTrackingError, ValidationError
@@ -83,7 +84,8 @@ def test_mac_closed_forms():
     a = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
     b = np.array([[2.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
     # reference: MAC(e1, 2 e1) = 1, MAC(e1, e1 + e2) = 1/2, zero shapes give 0
-    assert np.allclose(mac(a, b), [[1.0, 0.5, 0.0], [0.0, 0.5, 0.0]], rtol=0, atol=1e-15)
+    # (dot products of 3-vectors and one division: 4 eps)
+    assert np.allclose(mac(a, b), [[1.0, 0.5, 0.0], [0.0, 0.5, 0.0]], rtol=0, atol=4 * EPS)
     with pytest.raises(DimensionError, match="same n_dof"):
         mac(a, np.ones((2, 2)))
 
@@ -93,7 +95,10 @@ def test_mass_weighted_mac_of_mass_normalised_modes_is_identity():
     K = np.array([[300.0, -100, 0], [-100, 200, -100], [0, -100, 100]])
     _, V = scipy.linalg.eigh(K, M)
     # reference: eigh returns M-orthonormal vectors, V' M V = I, so the M-weighted MAC is I
-    assert np.allclose(mac(V, V, weight=M), np.eye(3), rtol=0, atol=1e-14)
+    # the diagonal is 1 to the MAC's rounding; off the diagonal the square of eigh's
+    # M-orthogonality error, c n eps cond(M)
+    orth = 10 * 3 * EPS * np.linalg.cond(M)
+    assert np.allclose(mac(V, V, weight=M), np.eye(3), rtol=0, atol=8 * EPS + orth ** 2)
     assert np.abs(mac(V, V) - np.eye(3)).max() > 1e-3           # the plain MAC is not
     with pytest.raises(DimensionError, match=r"weight has shape \(2, 2\) but should be \(3, 3\)"):
         mac(V, V, weight=np.eye(2))
@@ -166,14 +171,19 @@ def test_planted_crossing_is_reported_and_followed():
     fam = ModelFamily.from_grid([P], [scales], models, name="two")
     res = track_modes(fam, along="neighbours")
     # reference: chains a and b are uncoupled, their shapes do not change: MAC = 1
-    assert res.ok and np.allclose(res.matched_mac, 1.0, atol=1e-12)
+    # (1 - cos^2 of the shapes' rounding angle is second order; the MAC's own rounding is
+    # a few eps)
+    assert res.ok and np.allclose(res.matched_mac, 1.0, atol=16 * EPS)
     # reference: closed form, chain eigenvalues w^2 = k (3 -+ sqrt 5) / 2; at point 0
     # (scale 1) the sorted order is b1 (6.18), a1 (12.36), b2 (16.18), a2 (32.36) rad/s
     lam = np.array([(3 - np.sqrt(5)) / 2, (3 + np.sqrt(5)) / 2])
     f = res.frequency_hz * 2 * np.pi
     expected = np.column_stack([np.sqrt(100 * scales * lam[0]), np.full(6, np.sqrt(400 * lam[0])),
                                 np.sqrt(100 * scales * lam[1]), np.full(6, np.sqrt(400 * lam[1]))])
-    assert np.allclose(f, expected, rtol=1e-12, atol=0)
+    # Weyl: each lam = w^2 within c n eps |K| (|K| the largest lam of the point), and
+    # w = sqrt(lam) halves that relative error
+    rel = 10 * 4 * EPS * (expected.max(axis=1, keepdims=True) / expected) ** 2 / 2 + 4 * EPS
+    assert np.all(np.abs(f - expected) <= rel * expected)
     # b_i / a_i = sqrt(scale) / 2: both pairs cross at scale 4, between points 2 and 3
     assert res.crossings.tolist() == [[2, 3, 0, 1], [2, 3, 2, 3]]
     assert any("modes 0 ('mode0') and 1 ('mode1') cross in frequency between point 2 (p=3.2) "
@@ -201,8 +211,9 @@ def test_mixing_modes_fail_beyond_the_threshold():
         track_modes(fam, along="neighbours")
     report = info.value.report
     # reference: MAC of shapes rotated by 45 degrees is cos^2(45 deg) = 1/2
-    assert report.matched_mac[3] == pytest.approx([0.5, 0.5], abs=1e-12)
-    assert report.matched_mac[4] == pytest.approx([np.cos(np.radians(2)) ** 2] * 2, abs=1e-12)
+    # (cos and sin rounded, then the MAC's products: 8 eps)
+    assert report.matched_mac[3] == pytest.approx([0.5, 0.5], abs=8 * EPS)
+    assert report.matched_mac[4] == pytest.approx([np.cos(np.radians(2)) ** 2] * 2, abs=8 * EPS)
     res = track_modes(fam, along="reference", on_failure="report")
     assert not res.ok and len(res.failures) == 4 and "4 failed matches" in str(res)
 
@@ -258,23 +269,28 @@ def test_projection_of_mixed_bases_spanning_one_subspace_is_exact():
     truth = modal(w, V, dofs)
     rng = np.random.default_rng(2)
     models = [truth]
+    cond_t = 1.0
     for _ in range(3):     # the same 3 modes in another (non-orthogonal) basis at each point
         T = rng.normal(size=(3, 3)) + 3 * np.eye(3)
         Ti = np.linalg.inv(T)
+        cond_t = max(cond_t, np.linalg.cond(T))
         models.append(truth.replace(M=Ti.T @ truth.M @ Ti, C=Ti.T @ truth.C @ Ti,
                                     K=Ti.T @ truth.K @ Ti, Phi=truth.Phi @ Ti,
                                     Bf=Ti.T @ truth.Bf, coords=["x0", "x1", "x2"]))
     fam = ModelFamily([P], [0.0, 1.0, 2.0, 3.0], models, name="mixed")
     res = project_modes(fam)
-    # reference: the point-0 model (a change of coordinates within one subspace is exact)
+    # reference: the point-0 model (a change of coordinates within one subspace is exact);
+    # tolerance: the rounding of forming T^-T X T^-1 and of undoing it by the projection's
+    # least squares, c n eps cond(T)^2 |X| (each side's products and solves)
+    tol = 10 * 6 * EPS * cond_t ** 2
     for m in res.family:
         assert m.coords == truth.coords
         for k in ("M", "C", "K", "Phi", "Bf"):
             assert np.allclose(getattr(m, k), getattr(truth, k), rtol=0,
-                               atol=1e-10 * np.abs(getattr(truth, k)).max()), k
-    assert np.all(res.residual < 1e-12) and len(res.transforms) == 4
+                               atol=tol * np.abs(getattr(truth, k)).max()), k
+    assert np.all(res.residual <= tol) and len(res.transforms) == 4
     weighted = project_modes(fam, weight=M)
-    assert np.all(weighted.residual < 1e-12)
+    assert np.all(weighted.residual <= tol * np.linalg.cond(M))
 
 
 def test_projection_residual_measures_the_lost_subspace():
@@ -283,13 +299,14 @@ def test_projection_residual_measures_the_lost_subspace():
     s1 = s0.replace(Phi=[[np.cos(th)], [np.sin(th)]])
     res = project_modes(ModelFamily([P], [0.0, 1.0], [s0, s1]))
     # reference: fitting e1 with t (cos, sin): t = cos(th), residual |sin(th)| (closed form)
-    assert res.transforms[1][0, 0] == pytest.approx(np.cos(th), rel=1e-15)
-    assert res.residual[1] == pytest.approx(np.sin(th), rel=1e-14)
-    assert res.family.model(1).K[0, 0] == pytest.approx(4.0 * np.cos(th) ** 2, rel=1e-14)
+    # (a 2-vector least-squares fit and its residual: a few roundings, 4-8 eps)
+    assert res.transforms[1][0, 0] == pytest.approx(np.cos(th), rel=4 * EPS)
+    assert res.residual[1] == pytest.approx(np.sin(th), rel=8 * EPS)
+    assert res.family.model(1).K[0, 0] == pytest.approx(4.0 * np.cos(th) ** 2, rel=8 * EPS)
     s2 = s0.replace(Phi=[[np.cos(2 * th)], [np.sin(2 * th)]])
     basis = project_modes(ModelFamily([P], [0.0, 1.0], [s1, s2]), basis=[[0.0], [1.0]])
     # reference: fitting e2 with t (cos, sin) leaves |cos| (closed form)
-    assert basis.residual.tolist() == pytest.approx([np.cos(th), abs(np.cos(2 * th))], rel=1e-14)
+    assert basis.residual.tolist() == pytest.approx([np.cos(th), abs(np.cos(2 * th))], rel=8 * EPS)
     assert basis.family.model(0).coords == ("b0",)
     with pytest.raises(ValidationError, match=r"shapes of point 0 \(p=0\) cannot represent the "
                                               r"whole basis"):
