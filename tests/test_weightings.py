@@ -6,6 +6,7 @@ import control
 import numpy as np
 import pytest
 import scipy.signal
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, evaluate_bound
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -185,7 +186,11 @@ def test_weighting_system_frf_equals_formula(name, band_limited):
     sys = weighting_system(name, band_limited)
     f = FREQ[::8]
     frf = np.array([sys.evaluate(2j * np.pi * x)[0, 0] for x in f])
-    np.testing.assert_allclose(frf, weighting(name, f, band_limited), rtol=1e-11)
+    # (the cascade's solve bound, plus the formula's rounding: 16 eps per section)
+    want = weighting(name, f, band_limited)
+    n_sec = sys.n_states // 2 + 1
+    assert_within(frf, want, evaluate_bound(sys, 2j * np.pi * f) + 16 * n_sec * EPS * np.abs(want),
+                  f"{name} System")
     assert sys.is_stable()
     assert sys.n_states == 2 * sum(1 for _, w, _ in ISO_WEIGHTINGS.get(name, WEYE)
                                    .sections(band_limited) if w > 0)
@@ -200,8 +205,17 @@ def test_weighting_system_names_units_and_zpk():
     # reference: scipy's zpk evaluation of the roots
     w = 2 * np.pi * FREQ
     _, h = scipy.signal.freqs_zpk(z, p, k, worN=w)
-    np.testing.assert_allclose(h, weighting("Wk", FREQ), rtol=1e-9)
-    np.testing.assert_allclose(np.sort_complex(sys.poles()), np.sort_complex(p), rtol=1e-10)
+    # the roots from the sections' quadratics (each within 4 eps |r| of exact) move H by
+    # sum 4 eps |r| / |s - r|; both evaluations add a few roundings per factor
+    s = 1j * w[:, None]
+    roots = np.concatenate([z, p])
+    rel = np.sum(4 * EPS * np.abs(roots) / np.abs(s - roots), axis=1) + 8 * EPS * (roots.size + 4)
+    assert_within(h, weighting("Wk", FREQ), rel * np.abs(h), "zpk")
+    # the System's poles: the cascade's A within its Wilkinson bound, plus the roots' own 4 eps
+    lam, bound = eigenvalues_and_bounds(sys.A)
+    order = np.lexsort((lam.imag, lam.real))
+    assert_within(np.sort_complex(p), lam[order], bound[order] + 4 * EPS * np.abs(lam[order]),
+                  "poles")
 
 
 @settings(max_examples=30, deadline=None)
@@ -260,6 +274,9 @@ def test_shape_is_preserved_and_constant_gain_section():
     assert weighting("Wd", np.ones((2, 3))).shape == (2, 3)
     # Wj with K = 2: the constant section doubles both the evaluation and the System
     p = WeightingParameters("wj2", 0.4, 100.0, INF, INF, 1.0, 3.75, 0.91, 5.32, 0.91, k=2.0)
-    np.testing.assert_allclose(weighting(p, FREQ), 2 * weighting("Wj", FREQ), rtol=1e-14)
-    assert weighting_system(p).evaluate(2j * np.pi * 7.0)[0, 0] == pytest.approx(
-        complex(2 * weighting("Wj", 7.0)), rel=1e-12)
+    np.testing.assert_allclose(weighting(p, FREQ), 2 * weighting("Wj", FREQ), rtol=2 * EPS)
+    sys = weighting_system(p)
+    s = 2j * np.pi * 7.0
+    want = complex(2 * weighting("Wj", 7.0))
+    assert_within(sys.evaluate(s)[0, 0], want, evaluate_bound(sys, s)[0] + 64 * EPS * abs(want),
+                  "Wj x 2 System")
