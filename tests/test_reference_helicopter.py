@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from error_bounds import EPS
 
 import masst
 from masst.analyses import modes_table, run_analyses, run_gvi
@@ -82,10 +83,10 @@ def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
 
 def test_nb_rev_levels_are_credible(asm, gvi_run):
     nb = gvi_run.nb_rev
-    assert nb.freq_hz == pytest.approx(5 * 330 / 60, rel=1e-12)  # 27.5 Hz
+    assert nb.freq_hz == pytest.approx(5 * 330 / 60, rel=8 * EPS)  # 27.5 Hz (rpm -> Hz)
     fr = gvi_run.response
     k = int(np.argmin(abs(fr.freq_hz - nb.freq_hz)))
-    assert fr.freq_hz[k] == pytest.approx(nb.freq_hz, rel=1e-12)  # exact grid point
+    assert fr.freq_hz[k] == pytest.approx(nb.freq_hz, rel=4 * EPS)  # a grid point
     per_kn = {n: 1e3 * abs(fr.get(n, "hub_fz")[k]) for n in ("floor_seat_az", "foot_az",
                                                               "hand_col_az", "display_az")}
     # literature: N_b/rev cockpit vibration of order 0.1 g under vibratory hub loads of
@@ -130,14 +131,16 @@ def test_cli_report_of_the_reference(tmp_path, gvi_run):
     header, data = rows[0], np.array(rows[1:])
     freq = data[:, header.index("freq_hz")].astype(float)
     gvi = data[:, header.index("gvi")].astype(float)
-    np.testing.assert_allclose(freq, gvi_run.gvi.freq_hz, rtol=1e-15)
-    np.testing.assert_allclose(gvi, gvi_run.gvi.gvi, rtol=1e-12)
+    # CSV floats are written with repr and HDF5 stores the doubles: exact round trips of
+    # the same computation (the report and gvi_run are both the nominal analysis)
+    np.testing.assert_array_equal(freq, gvi_run.gvi.freq_hz)
+    np.testing.assert_array_equal(gvi, gvi_run.gvi.gvi)
     import h5py
 
     with h5py.File(out / "report.h5") as f:
-        np.testing.assert_allclose(f["indices/cvi"][()], gvi_run.gvi.cvi, rtol=1e-12)
-        np.testing.assert_allclose(f["responses/seat_az"][()],
-                                   gvi_run.response.get("seat_az", "hub_fz"), rtol=1e-12)
+        np.testing.assert_array_equal(f["indices/cvi"][()], gvi_run.gvi.cvi)
+        np.testing.assert_array_equal(f["responses/seat_az"][()],
+                                      gvi_run.response.get("seat_az", "hub_fz"))
 
 
 def test_report_failure_keeps_previous_report(tmp_path, asm, monkeypatch):
