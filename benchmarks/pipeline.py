@@ -21,8 +21,11 @@ Steps (the built-in reference helicopter, ``assemblies/reference_helicopter.yaml
   workers, no stability (cases per minute, and the per-case wall time as a ratio to the
   bare sweep; the reference helicopter's pilot BDFT is now an option of its collective
   inceptor, not a component a study axis can swap);
+- ``report page (write_report)``: what ``masst report`` adds to the analyses it runs
+  (the page with its figures, the CSV and HDF5 files), on results already computed;
 - whole processes: ``masst --help``, ``validate reference``, ``gvi reference``,
-  ``stability reference``, ``report reference -o DIR``.
+  ``stability reference``, ``report reference -o DIR``: wall time, and the processes'
+  CPU time (user + system, ``[CPU]`` rows), which a loaded machine stretches less.
 
 With ``--baseline REV`` the same measurements run on the source tree of git revision
 ``REV`` (extracted to a temporary folder), interleaved with the current tree, so that
@@ -170,6 +173,18 @@ def measure(repeat: int, cases: int) -> dict:
             out["gvi (nominal point)"]
     out["stability"] = min(_median_time(lambda: analysis.stability_of_model(asm, model), 1)
                            for _ in range(max(1, min(repeat, 2))))
+    if hasattr(analysis, "run_analyses"):
+        # what masst report adds to the analyses: the page, its figures, CSV and HDF5
+        from masst.report.html import write_report
+
+        results = analysis.run_analyses(asm, model=model)
+        tmp = Path(tempfile.mkdtemp(prefix="masst-pipeline-report-"))
+        try:
+            folders = iter(range(1000))
+            out["report page (write_report)"] = _median_time(
+                lambda: write_report(results, tmp / f"r{next(folders)}"), max(1, min(repeat, 3)))
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
     if cases:
         load_study, run_study = _run_study_fn()
         tmp = Path(tempfile.mkdtemp(prefix="masst-pipeline-"))
@@ -198,19 +213,31 @@ def _cli_times(tree: Path, repeat: int, workdir: Path) -> dict:
                 "masst report reference": ["report", "reference", "-o", "REPORT"]}
     out = {}
     for label, args in commands.items():
-        times = []
+        times, cpu = [], []
         for i in range(repeat):
             report = workdir / f"report-{tree.name}-{i}"
             argv = [str(report) if a == "REPORT" else a for a in args]
+            c0 = _children_cpu()
             t0 = time.perf_counter()
             proc = subprocess.run([sys.executable, "-c", _CLI, *argv], env=env, cwd=workdir,
                                   capture_output=True, text=True)
             times.append(time.perf_counter() - t0)
+            cpu.append(_children_cpu() - c0)
             if proc.returncode != 0:
                 raise RuntimeError(f"{label} failed on {tree}: {proc.stderr[-2000:]}")
             shutil.rmtree(report, ignore_errors=True)
         out[label] = statistics.median(times)
+        out[label + " [CPU]"] = statistics.median(cpu)
     return out
+
+
+def _children_cpu() -> float:
+    """User + system CPU seconds of the finished child processes (less sensitive to the
+    machine's load than wall time: a loaded machine stretches the wall time only)."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def _child(tree: Path, repeat: int, cases: int) -> dict:
@@ -274,6 +301,11 @@ def _print(trees: dict[str, dict]) -> None:
             print(f"whole processes [{lab}]: stability/gvi = "
                   f"{r['masst stability reference'] / g:.2f}, report/gvi = "
                   f"{r['masst report reference'] / g:.2f}")
+        if "masst gvi reference [CPU]" in r:
+            g = r["masst gvi reference [CPU]"]
+            print(f"whole processes, CPU time [{lab}]: stability/gvi = "
+                  f"{r['masst stability reference [CPU]'] / g:.2f}, report/gvi = "
+                  f"{r['masst report reference [CPU]'] / g:.2f}")
 
 
 def main() -> None:

@@ -7,6 +7,7 @@ Each loop closes the assembled model from its ``control`` input to its
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -56,9 +57,17 @@ def run_stability(asm, **parameters) -> list[LoopAssessment]:
     return stability_of_model(asm, asm.build(**parameters))
 
 
+@functools.lru_cache(maxsize=64)
+def _library_block(name: str) -> System:
+    """``masst.library.get(name)``, built once per process (the shipped blocks never change
+    and a System is immutable; building the six seed-001 pilots took 8 % of the study)."""
+    from .. import library
+
+    return library.get(name)
+
+
 def stability_of_model(asm, model: System) -> list[LoopAssessment]:
     """:func:`run_stability` on a model already built from ``asm`` (batch studies)."""
-    from .. import library
     from ..stability import population_study
 
     out = []
@@ -66,7 +75,7 @@ def stability_of_model(asm, model: System) -> list[LoopAssessment]:
         plant = model.select(outputs=[loop.measurement], inputs=[loop.control])
         if not plant.input_units[0]:
             plant = plant.replace(input_units=["rad"])
-        pilots = {name: library.get(name) for name in loop.pilots}
+        pilots = {name: _library_block(name) for name in loop.pilots}
         study = population_study(plant, pilots, loop.gear_ratios, library=False,
                                  control=loop.control, acceleration=loop.measurement)
         out.append(LoopAssessment(loop.name, loop.control, loop.measurement, study, plant,
@@ -130,8 +139,9 @@ def figures(rows) -> list[tuple[bytes, str]]:
 
     out = []
     for r in rows:
-        fig, ax = plots.figure(7.0, 3.2)
         names = [c.pilot.split("/", 1)[-1] for c in r.study.critical]
+        fig, ax = plots.figure(7.0, 3.2)
+        plots.fixed_margins(fig, left=plots.text_width_in(names) + 0.25)
         vals = [c.critical_gear_ratio for c in r.study.critical]
         ax.barh(names, [v if np.isfinite(v) else 0.0 for v in vals], color="#1f77b4")
         for g in r.study.gear_ratios:
@@ -139,7 +149,8 @@ def figures(rows) -> list[tuple[bytes, str]]:
         ax.set_xlabel("critical gear ratio G_crit")
         ax.set_title(f"{r.name}: critical gear ratio per pilot")
         ax.grid(True, axis="x", alpha=0.3)
-        out.append((plots.figure_png(fig), f"Critical gear ratio per pilot ({r.name})"))
+        out.append((plots.figure_png(fig, tight=False),
+                    f"Critical gear ratio per pilot ({r.name})"))
     return out
 
 

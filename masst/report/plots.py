@@ -18,7 +18,8 @@ import re
 import numpy as np
 
 __all__ = ["gvi_figure", "breakdown_figure", "envelope_figure", "response_figure",
-           "convergence_figure", "figure_png", "figure", "fixed_margins", "plain_power_label"]
+           "convergence_figure", "figure_png", "figure", "fixed_margins", "plain_power_label",
+           "text_width_in"]
 
 _COLORS = {"cvi": "#1f77b4", "hvi": "#ff7f0e", "vvi": "#2ca02c", "fvi": "#d62728"}
 _LABELS = {"cvi": "CVI (seat)", "hvi": "HVI (hands)", "vvi": "VVI (eyes)", "fvi": "FVI (feet)"}
@@ -80,6 +81,22 @@ def fixed_margins(fig, left: float = 0.8, right: float = 0.2, bottom: float = 0.
     fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
                         top=1.0 - top / h, hspace=hspace)
     return fig
+
+
+def text_width_in(labels, fontsize: float | None = None) -> float:
+    """Width (inches) of the widest of ``labels`` in the default font (tick labels: 10 pt),
+    measured from the glyphs without drawing anything.
+
+    >>> text_width_in(["a", "abc"]) > text_width_in(["a"]) > 0
+    True
+    """
+    import matplotlib
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextToPath
+
+    prop = FontProperties(size=fontsize or matplotlib.rcParams["ytick.labelsize"])
+    measure = TextToPath().get_text_width_height_descent
+    return max((measure(str(t), prop, ismath=False)[0] for t in labels), default=0.0) / 72.0
 
 
 def figure(width=8.0, height=4.2):
