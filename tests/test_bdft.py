@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, evaluate_bound
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -44,6 +45,11 @@ def frf(sys):
     return np.array([sys.evaluate(s)[0, 0] for s in S])
 
 
+def tol(sys, ref, s=S, n_ops=16):
+    """The block's solve bound (evaluate_bound) plus the closed form's rounding (n_ops eps)."""
+    return evaluate_bound(sys, s) + n_ops * EPS * np.abs(ref)
+
+
 def mayo_formula(kind, s):
     b1, b0, a1, a0 = MAYO[kind]
     return (b1 * s + b0) / (s ** 2 + a1 * s + a0)
@@ -52,21 +58,27 @@ def mayo_formula(kind, s):
 @pytest.mark.parametrize("kind", ["mesomorphic", "ectomorphic"])
 def test_mayo_forms_equal_published_formulas(kind):
     H = mayo_formula(kind, S)
-    # absolute (seed 000 Eq. 1): rounding-level agreement of the 2-state cascade
-    np.testing.assert_allclose(frf(mayo(kind)), H, rtol=1e-12)
+    # tolerances: each block's solve bound plus the formula's rounding; H - 1 cancels where
+    # H ~ 1, so the literal forms err by eps |H| / |H - 1| relative on top
+    blk = mayo(kind)
+    assert_within(frf(blk), H, tol(blk, H), "absolute")
     # relative stick motion (seed 000 Eq. 2), evaluated literally with H - 1
     alpha = 2 * np.pi * 0.1
-    np.testing.assert_allclose(frf(mayo(kind, "relative")), (H - 1) / (S * (S + alpha)),
-                               rtol=1e-12)
+    rel = mayo(kind, "relative")
+    ref = (H - 1) / (S * (S + alpha))
+    d_lit = 16 * EPS * np.abs(H) / np.abs(S * (S + alpha))
+    assert_within(frf(rel), ref, tol(rel, ref) + d_lit, "relative")
     # rotation (seed 004 Eq. 29), L = 0.35 m, literally (1/s^2)(H - 1)/L
-    np.testing.assert_allclose(frf(mayo(kind, "rotation", stick_length_m=0.35)),
-                               (H - 1) / S ** 2 / 0.35, rtol=1e-12)
+    rot = mayo(kind, "rotation", stick_length_m=0.35)
+    ref = (H - 1) / S ** 2 / 0.35
+    assert_within(frf(rot), ref, tol(rot, ref) + 16 * EPS * np.abs(H) / np.abs(S) ** 2 / 0.35,
+                  "rotation")
 
 
 @pytest.mark.parametrize("kind", ["mesomorphic", "ectomorphic"])
 def test_mayo_unit_dc_gain_and_seed004_table2(kind):
     h = mayo(kind)
-    assert h.dc_gain()[0, 0] == pytest.approx(1.0, abs=1e-12)
+    assert h.dc_gain()[0, 0] == pytest.approx(1.0, abs=evaluate_bound(h, 0.0)[0] + 4 * EPS)
     assert h.outputs == ("a_hand",) and h.output_units == ("m/s^2",)
     # seed 004 Table 2 (OCR; meso w_p printed "33567"): w_p, xi, tau_p to the printed digits
     b1, b0, a1, a0 = mayo_coefficients(kind)[0].values()
@@ -76,7 +88,8 @@ def test_mayo_unit_dc_gain_and_seed004_table2(kind):
     assert round(a1 / (2 * math.sqrt(a0)), 3) == xi
     assert round(1 / (a1 - b1), 3) == tau
     # poles of the realization: |p| = w_p
-    np.testing.assert_allclose(np.abs(h.poles()), math.sqrt(a0), rtol=1e-12)
+    _, bound = eigenvalues_and_bounds(h.A)
+    assert_within(np.abs(h.poles()), math.sqrt(a0), bound + 2 * EPS * math.sqrt(a0), "|p| = w_p")
 
 
 def test_mayo_metadata_and_provenance():
@@ -96,11 +109,12 @@ def test_seed000_table2_equals_formula(test):
         (S - p1) * (S - p1.conjugate()) * (S - p2) * (S - p2.conjugate()))
     blk = seed000_bdft(test)
     assert blk.output_units == ("%",) and blk.n_states == 4
-    np.testing.assert_allclose(frf(blk), ref, rtol=1e-12)
+    assert_within(frf(blk), ref, tol(blk, ref), "seed 000 block")
     # conversion to rad with a stated travel: times range * (pi/180) / 100
     rad = seed000_bdft(test, collective_range_deg=40.0)
     assert rad.outputs == ("collective_rot",) and rad.output_units == ("rad",)
-    np.testing.assert_allclose(frf(rad), ref * 40.0 * math.pi / 180 / 100, rtol=1e-12)
+    ref_rad = ref * 40.0 * math.pi / 180 / 100
+    assert_within(frf(rad), ref_rad, tol(rad, ref_rad, n_ops=20), "seed 000 block in rad")
 
 
 @pytest.mark.parametrize("key", list(SEED001))
@@ -111,7 +125,7 @@ def test_seed001_table3_equals_formula(key):
     ref = mu_si * (1 + tz * S) * w0 ** 2 / (S * (S ** 2 + 2 * xi * w0 * S + w0 ** 2))
     blk = seed001_table_bdft(key)
     assert blk.output_units == ("rad",) and blk.n_states == 3
-    np.testing.assert_allclose(frf(blk), ref, rtol=1e-12)
+    assert_within(frf(blk), ref, tol(blk, ref), "seed 001 block")
     # unit-DC-gain reading: s H(s) -> mu (rad per m/s^2) as s -> 0
     s0 = 1e-7j
     assert (s0 * blk.evaluate(s0)[0, 0]).real == pytest.approx(mu_si, rel=1e-6)
@@ -127,7 +141,7 @@ def test_seed001_any_parameters(mu, tz, xi, f0):
     ref = mu_si * (1 + tz * s) * w0 ** 2 / (s * (s ** 2 + 2 * xi * w0 * s + w0 ** 2))
     blk = seed001_bdft(mu, tz, xi, f0)
     got = np.array([blk.evaluate(v)[0, 0] for v in s])
-    np.testing.assert_allclose(got, ref, rtol=1e-10)
+    assert_within(got, ref, tol(blk, ref, s), "seed 001 block")
 
 
 @settings(max_examples=25, deadline=None)
@@ -141,12 +155,12 @@ def test_four_pole_two_zero_any_parameters(p, g):
         (s - p1) * (s - p1.conjugate()) * (s - p2) * (s - p2.conjugate()))
     blk = four_pole_two_zero(p1, p2, z, g)
     got = np.array([blk.evaluate(v)[0, 0] for v in s])
-    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
+    assert_within(got, ref, tol(blk, ref, s), "four-pole block")
 
 
 def test_percent_to_rad():
     # 1 % of a 45 deg travel = 0.45 deg
-    assert percent_to_rad(45.0) == pytest.approx(math.radians(0.45), rel=1e-15)
+    assert percent_to_rad(45.0) == pytest.approx(math.radians(0.45), rel=4 * EPS)
 
 
 def test_errors():
