@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.optimize
+from error_bounds import EPS, assert_within, eigenvalues_and_bounds, transfer_bound
 
 from masst import System, interconnect
 from masst.errors import ValidationError
@@ -68,11 +69,15 @@ def test_hydraulic_resonance_and_the_stability_boundary():
     # zeta_h = (K_ce/A) sqrt(beta M/V) = K_v / (2 w_h) here: D(s) = (s + K_v)(s^2 + w_h^2)/w_h^2
     assert d.zeta_h == pytest.approx(KV / (2 * d.omega_h), rel=1e-12)
     assert abs(d.routh_margin) < 1e-12
-    p = hydraulic_actuator(d).poles()
+    act = hydraulic_actuator(d)
+    p = act.poles()
+    # each pole within the Wilkinson bound of the realization (kappa c n eps |A|)
+    lam, bound = eigenvalues_and_bounds(act.A)
+    b = bound.max() + 4 * EPS * d.omega_h
     pair = p[np.abs(p.imag) > 0]
-    assert np.allclose(np.abs(pair), d.omega_h, rtol=1e-10)
-    assert np.abs(pair.real).max() < 1e-9 * d.omega_h  # undamped: on the boundary
-    assert np.isclose(p[np.abs(p.imag) == 0].real, -KV, rtol=1e-10).all()
+    assert np.all(np.abs(np.abs(pair) - d.omega_h) <= b)
+    assert np.abs(pair.real).max() <= b  # undamped: on the boundary
+    assert np.all(np.abs(p[np.abs(p.imag) == 0].real + KV) <= b)
     # the default adds B_p: ~5 % damping, same stiffness and bandwidth
     q = hydraulic_actuator().poles()
     pq = q[q.imag > 0][0]
@@ -87,9 +92,11 @@ def test_rate_and_acceleration_outputs():
     act = hydraulic_actuator()
     s = 2j * np.pi * 20.0
     G = solve_frf(act, s)
-    # reference: derivatives of the position response
-    assert np.allclose(G[1], s * G[0], rtol=1e-10)
-    assert np.allclose(G[2], s ** 2 * G[0], rtol=1e-10)
+    # reference: derivatives of the position response, to the solve bound of the block
+    # (whole-block 2-norm) times |s| and |s|^2
+    d = transfer_bound(act.A, act.B, act.C, s, act.D)[0]
+    assert np.all(np.abs(G[1] - s * G[0]) <= d * (1 + abs(s)) + 4 * EPS * np.abs(G[1]))
+    assert np.all(np.abs(G[2] - s ** 2 * G[0]) <= d * (1 + abs(s) ** 2) + 4 * EPS * np.abs(G[2]))
 
 
 def test_second_order_command_model():
@@ -97,11 +104,15 @@ def test_second_order_command_model():
     act = second_order_actuator(wa, za, unit="rad")
     # reference: poles w_a (-zeta +- j sqrt(1 - zeta^2)), H = w^2/(s^2 + 2 zeta w s + w^2)
     expected = wa * np.array([-za + 1j * np.sqrt(1 - za ** 2), -za - 1j * np.sqrt(1 - za ** 2)])
-    assert np.allclose(np.sort_complex(act.poles()), np.sort_complex(expected), rtol=1e-12)
+    _, bound = eigenvalues_and_bounds(act.A)
+    assert_within(np.sort_complex(act.poles()), np.sort_complex(expected),
+                  bound.max() + 4 * EPS * wa, "second-order poles")
     for f in (0.5, 12.0, 40.0):
         s = 2j * np.pi * f
-        assert solve_frf(act, s)[0, 0] == pytest.approx(wa ** 2 / (s ** 2 + 2 * za * wa * s
-                                                                   + wa ** 2), rel=1e-12)
+        ref = wa ** 2 / (s ** 2 + 2 * za * wa * s + wa ** 2)
+        assert_within(solve_frf(act, s)[0, 0], ref,
+                      transfer_bound(act.A, act.B, act.C, s, act.D)[0] + 16 * EPS * abs(ref),
+                      "second-order FRF")
     assert act.input_units == ("rad",)
 
 
