@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextvars
 import dataclasses
+import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -384,7 +385,27 @@ class Assembly:
         return self.component_specs[name]
 
     def _check_references(self, parts: Mapping[str, System | Structure]) -> None:
-        """Located errors for connection ends the built components do not have."""
+        """Located errors for connection ends the built components do not have.
+
+        The outcome depends only on the connections and on each component's kind and
+        signal names: a set of components with the names of one already found complete
+        (a rebuild at other parameter values) is not checked again.
+        """
+        links = (self.source, self.mechanical_links, self.signal_links, self.input_map,
+                 self.output_map)
+        key = (tuple(map(id, links)), tuple(
+            (name, True, p.dofs, p.inputs) if isinstance(p, Structure) else
+            (name, False, p.inputs, p.outputs) for name, p in parts.items()))
+        with _CHECKED_LOCK:
+            if key in _CHECKED:
+                return
+        self._find_missing_references(parts)
+        with _CHECKED_LOCK:
+            _CHECKED[key] = links   # the objects held: their ids stay unique
+            while len(_CHECKED) > 64:
+                _CHECKED.pop(next(iter(_CHECKED)))
+
+    def _find_missing_references(self, parts: Mapping[str, System | Structure]) -> None:
         src = self.source
         problems = []
 
@@ -435,6 +456,12 @@ class Assembly:
                 check(t, "any", ("outputs", name, i) if len(sources) > 1 else ("outputs", name))
         if problems:
             raise SpecError(problems)
+
+
+# (ids of an assembly's connections, its components' kinds and names) -> the connections:
+# sets of components found to have every connection end
+_CHECKED: dict = {}
+_CHECKED_LOCK = threading.Lock()
 
 
 def _unstable_components(parts: Mapping[str, System | Structure],

@@ -359,8 +359,12 @@ def _thread_limits(job: _Job):
         limits = threadpool_limits(job.threads)
     else:
         limits = contextlib.nullcontext()
+    from ..core.blas import single_blas_thread
+
     try:
-        with limits:
+        # held for the whole chunk with one thread a worker: the builds and sweeps that
+        # enter it again only count (setting the limit costs 0.1-1 ms each time)
+        with limits, single_blas_thread(job.threads == 1):
             yield
     finally:
         numba.set_num_threads(previous)

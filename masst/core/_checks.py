@@ -53,6 +53,14 @@ def check_finite(arr: np.ndarray, label: str, owner: str, kind: str = "matrix") 
         )
 
 
+# name and unit tuples found valid (and the units' canonical spelling): a model build
+# makes the same signal lists of hundreds of names again and again; only successes are
+# kept (the errors name their owner), and the tables are emptied when they grow large
+_VALID_NAMES: dict = {}
+_UNITS: dict = {}
+_KEPT = 512
+
+
 def as_names(names: Iterable[str] | None, count: int, kind: str, owner: str,
              default_prefix: str) -> tuple[str, ...]:
     """Validate a sequence of ``count`` unique, non-empty string names."""
@@ -61,12 +69,21 @@ def as_names(names: Iterable[str] | None, count: int, kind: str, owner: str,
     if isinstance(names, str):
         names = [names]
     names = tuple(names)
+    try:
+        known = names in _VALID_NAMES
+    except TypeError:   # an unhashable entry: reported below
+        known = False
+    if known and len(names) == count:
+        return names
     for nm in names:
         if not isinstance(nm, str) or not nm:
             raise ValidationError(f"{owner}: {kind} names must be non-empty strings, found {nm!r}")
     if len(names) != count:
         raise DimensionError(f"{owner}: {len(names)} {kind} names given but there are {count} {kind}s")
     check_unique(names, kind, owner)
+    if len(_VALID_NAMES) >= _KEPT:
+        _VALID_NAMES.clear()
+    _VALID_NAMES[names] = True
     return names
 
 
@@ -91,10 +108,20 @@ def as_units(units: Iterable[str] | None, count: int, kind: str, owner: str) -> 
     units = tuple(units)
     if len(units) != count:
         raise DimensionError(f"{owner}: {len(units)} {kind} units given but there are {count} {kind}s")
+    try:
+        known = _UNITS.get(units)
+    except TypeError:   # an unhashable entry: reported below
+        known = None
+    if known is not None:
+        return known
     for u in units:
         if not isinstance(u, str):
             raise ValidationError(f"{owner}: {kind} units must be strings, found {u!r}")
-    return tuple(normalize_unit(u) for u in units)
+    out = tuple(normalize_unit(u) for u in units)
+    if len(_UNITS) >= _KEPT:
+        _UNITS.clear()
+    _UNITS[units] = out
+    return out
 
 
 def normalize_unit(unit: str) -> str:

@@ -73,6 +73,11 @@ class _Cycle(Exception):
     """A container met again inside itself (deepcopy keeps such references)."""
 
 
+def _check_name(name) -> None:
+    if not isinstance(name, str) or not name or "." in name:
+        raise ValidationError(f"system name must be a non-empty string without dots, found {name!r}")
+
+
 def owned_metadata(metadata: dict) -> _Metadata:
     """``metadata`` handed to a new model without the deep copy :class:`System` makes.
 
@@ -140,8 +145,7 @@ class System:
                  input_units: Sequence[str] | str | None = None,
                  output_units: Sequence[str] | str | None = None,
                  name: str = "sys", metadata: Mapping | None = None):
-        if not isinstance(name, str) or not name or "." in name:
-            raise ValidationError(f"system name must be a non-empty string without dots, found {name!r}")
+        _check_name(name)
         owner = f"system {name!r}"
         A = as_real_matrix(A, "A", (None, None), owner)
         n = A.shape[0]
@@ -212,9 +216,26 @@ class System:
         unknown = set(changes) - set(args)
         if unknown:
             raise ValidationError(f"replace() got unknown fields {sorted(unknown)}")
+        if changes.keys() <= {"name", "metadata"}:
+            # the matrices and signals were checked by this system's constructor: only
+            # the name is checked again (a model build renames and annotates its result)
+            name = changes.get("name", self._name)
+            _check_name(name)
+            new = self._derived()
+            object.__setattr__(new, "_name", name)
+            if "metadata" in changes:
+                object.__setattr__(new, "_metadata", _freeze_metadata(changes["metadata"]))
+            return new
         args.update(changes)
         A, B, C, D = args.pop("A"), args.pop("B"), args.pop("C"), args.pop("D")
         return System(A, B, C, D, **args)
+
+    def _derived(self) -> System:
+        """A copy sharing every (read-only, checked) attribute of this system."""
+        new = object.__new__(System)
+        for slot in System.__slots__:
+            object.__setattr__(new, slot, getattr(self, slot))
+        return new
 
     @classmethod
     def gain(cls, K, *, inputs=None, outputs=None, input_units=None, output_units=None,
@@ -355,6 +376,21 @@ class System:
         """
         oi = list(range(self.n_outputs)) if outputs is None else self.output_index(outputs)
         ii = list(range(self.n_inputs)) if inputs is None else self.input_index(inputs)
+        if len(set(oi)) == len(oi) and len(set(ii)) == len(ii):
+            # a part of this (checked) system: finite, unique names, units canonical. The
+            # copies are those the constructor would make of the same selections
+            new = self._derived()
+            for slot, value in (("_B", self._B[:, ii]), ("_C", self._C[oi, :]),
+                                ("_D", self._D[np.ix_(oi, ii)])):
+                value = np.array(value, dtype=float, copy=True)
+                value.setflags(write=False)
+                object.__setattr__(new, slot, value)
+            for slot, names, idx in (("_inputs", self._inputs, ii),
+                                     ("_outputs", self._outputs, oi),
+                                     ("_input_units", self._input_units, ii),
+                                     ("_output_units", self._output_units, oi)):
+                object.__setattr__(new, slot, tuple(names[i] for i in idx))
+            return new
         return self.replace(
             B=self._B[:, ii], C=self._C[oi, :], D=self._D[np.ix_(oi, ii)],
             inputs=[self._inputs[i] for i in ii], outputs=[self._outputs[i] for i in oi],

@@ -132,7 +132,11 @@ class SweepPlan:
         D = sys.D if D is None else _matrix(D, "D", (p, m), name)
         s = 2j * np.pi * f
         work = f.size * n * (p * m + n)
-        with single_blas_thread(work > 1e6), kernel_threads(work):
+        # one BLAS thread for every evaluation: a few frequencies are mostly the
+        # projections C Q and Q^T B, far too small to share (spinning OpenBLAS threads made
+        # them 30 ms instead of 0.1 ms on a busy machine), and their rounding then does not
+        # depend on the thread count
+        with single_blas_thread(), kernel_threads(work):
             resp, mask = self._factors.evaluate(B, C, D, s)
         if np.any(mask):
             hits = f[mask]
