@@ -218,3 +218,61 @@ def test_hessenberg_points_is_the_sweep_on_one_thread():
     _kernels.hessenberg_sweep(H, L, R, D, sr, si, 8, out[0], piv[0])
     _kernels.hessenberg_points(H, L, R, D, sr, si, out[1], piv[1])
     assert out[0].tobytes() == out[1].tobytes() and piv[0].tobytes() == piv[1].tobytes()
+
+
+def test_serial_twins_are_the_parallel_kernels_bit_for_bit():
+    """Each ``*_serial`` kernel (GIL released, one thread) gives the parallel kernel's
+    numbers bit for bit: the same work items, in turn. Several chunks, uneven last one."""
+    import threading
+
+    import numba
+
+    rng = np.random.default_rng(1)
+    n, p, m, nf = 24, 3, 2, 37
+    s = 1j * 2 * np.pi * np.geomspace(0.1, 50.0, nf)
+    sr, si = np.ascontiguousarray(s.real), np.ascontiguousarray(s.imag)
+    T, Z = scipy.linalg.schur(rng.standard_normal((n, n)) - 3 * np.eye(n))
+    blk = np.zeros(n, np.int64)
+    blk[1:][np.diag(T, -1) != 0] = 2
+    B, C, D = rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m))
+    lr, li = rng.standard_normal(n) - 2.0, rng.standard_normal(n)
+    Rr, Ri = rng.standard_normal((n, p * m)), rng.standard_normal((n, p * m))
+    w2, g = rng.uniform(1, 100, n), rng.uniform(0.1, 2, n)
+    N0, N1, N2 = (rng.standard_normal((n, p * m)) for _ in range(3))
+    Tc = np.triu(rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n)))
+    Tr, Ti = np.ascontiguousarray(Tc.real), np.ascontiguousarray(Tc.imag)
+    ks = np.arange(0, n, 1, dtype=np.int64)
+    cases = {
+        "schur_sweep": (lambda: np.empty((p, m, nf), complex),
+                        (np.ascontiguousarray(T), blk, Z.T @ B, C @ Z, D, sr, si, 8)),
+        "eig_sweep": (lambda: np.empty((p * m, nf), complex),
+                      (lr, li, Rr, Ri, D.reshape(-1).copy(), sr, si, 8)),
+        "modal2_sweep": (lambda: np.empty((p * m, nf), complex),
+                         (w2, g, N0, N1, N2, D.reshape(-1).copy(), sr, si, 8)),
+        "triangular_eigenvectors": (lambda: np.zeros((n, n), complex), (Tr, Ti)),
+    }
+    for name, (alloc, args) in cases.items():
+        outs = [alloc(), alloc()]
+        extra = (ks,) if name == "triangular_eigenvectors" else ()
+        for fn, out in ((getattr(_kernels, name), outs[0]),
+                        (getattr(_kernels, name + "_serial"), outs[1])):
+            if name == "triangular_eigenvectors":
+                fn(*args, out, *extra)
+            else:
+                fn(*args, out)
+        assert outs[0].tobytes() == outs[1].tobytes(), name
+    # the sweep paths take the twin where this thread runs numba on one thread
+    from masst.sweep import _factors
+
+    seen = {}
+
+    def worker():
+        numba.set_num_threads(1)
+        seen["one"] = _factors.kernel("eig_sweep")
+
+    t = threading.Thread(target=worker)
+    t.start()
+    t.join()
+    assert seen["one"] is _kernels.eig_sweep_serial
+    assert _factors.kernel("eig_sweep") is (_kernels.eig_sweep_serial if numba.get_num_threads() == 1
+                                             else _kernels.eig_sweep)

@@ -16,6 +16,7 @@ s
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.linalg
 
@@ -27,6 +28,12 @@ EPS = np.finfo(float).eps
 def _c(x, dtype=None) -> np.ndarray:
     """Writable C-contiguous array (read-only arrays are another numba type: recompiles)."""
     return np.require(x, dtype=dtype, requirements=["C", "W"])
+
+
+def kernel(name: str):
+    """The kernel ``name``, or its serial twin (GIL released) when this thread runs numba
+    on one thread: the same arithmetic either way (tested bitwise)."""
+    return getattr(_kernels, name + "_serial" if numba.get_num_threads() == 1 else name)
 
 
 def freq_chunk(work_per_freq_bytes: int) -> int:
@@ -155,7 +162,7 @@ class SchurPart:
         Cz = _c(Cb @ self.R, float)
         m = Bz.shape[1]
         out = np.empty((Cz.shape[0], m, s.size), dtype=complex)
-        _kernels.schur_sweep(self.T, self.blk, Bz, Cz, _c(D, float), _c(s.real), _c(s.imag),
+        kernel("schur_sweep")(self.T, self.blk, Bz, Cz, _c(D, float), _c(s.real), _c(s.imag),
                              freq_chunk(16 * self.T.shape[0] * m), out)
         return out
 
@@ -184,7 +191,7 @@ class EigPart:
         self.lam[self.pairs + 1] = np.conj(self.lam[self.pairs])   # exact partners
         Wt = np.empty((n, n), dtype=complex)
         ks = np.setdiff1d(np.arange(n, dtype=np.int64), self.pairs + 1)  # partners by conj
-        _kernels.triangular_eigenvectors(Tr, Ti, Wt, ks)
+        kernel("triangular_eigenvectors")(Tr, Ti, Wt, ks)
         _kernels.conjugate_partners(Wt, self.rot, self.pairs)  # conj(lambda): conj(v)
         self.W = Wt.T                              # Fortran order, as LAPACK wants it
         # the kernel guards keep W finite; a NaN can only come from NaN input
@@ -208,7 +215,7 @@ class EigPart:
         n = self.lam.size
         Rk = (Ct.T[:, :, None] * Bt[:, None, :]).reshape(n, p * m)
         out = np.empty((p * m, s.size), dtype=complex)
-        _kernels.eig_sweep(_c(self.lam.real), _c(self.lam.imag), _c(Rk.real), _c(Rk.imag),
+        kernel("eig_sweep")(_c(self.lam.real), _c(self.lam.imag), _c(Rk.real), _c(Rk.imag),
                            _c(D, float).reshape(-1), _c(s.real), _c(s.imag),
                            freq_chunk(16 * p * m), out)
         return out.reshape(p, m, s.size)

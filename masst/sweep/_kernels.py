@@ -5,6 +5,9 @@ memory order, allocate the outputs and call these kernels; the kernels trust
 their inputs. Complex quantities are carried as separate real and imaginary
 arrays inside the loops so that the innermost loops are plain real arithmetic
 over contiguous memory (SIMD). No kernel calls BLAS (no BLAS inside ``prange``).
+Each parallel kernel has a ``*_serial`` twin doing the same work items in turn
+on the calling thread with the GIL released: with one numba thread (the batch
+workers) the threads of a process then sweep at the same time.
 
 Glossary
 --------
@@ -35,35 +38,52 @@ def eig_sweep(lr, li, Rr, Ri, D, sr, si, chunk, out):  # pragma: no cover - comp
     (output, input); D : (pm,) real; out : (pm, N) complex.
     Cost O(n p m) per frequency.
     """
-    n = lr.shape[0]
-    pm = Rr.shape[1]
     nfreq = sr.shape[0]
     nchunks = (nfreq + chunk - 1) // chunk
     for c in prange(nchunks):
-        f0 = c * chunk
-        nf = min(chunk, nfreq - f0)
-        accr = np.zeros((pm, nf))
-        acci = np.zeros((pm, nf))
-        dr = np.empty(nf)
-        di = np.empty(nf)
-        for k in range(n):
-            for f in range(nf):
-                a = sr[f0 + f] - lr[k]
-                b = si[f0 + f] - li[k]
-                den = a * a + b * b
-                dr[f] = a / den
-                di[f] = -b / den
-            for ij in range(pm):
-                rr = Rr[k, ij]
-                ri = Ri[k, ij]
-                ar = accr[ij]
-                ai = acci[ij]
-                for f in range(nf):
-                    ar[f] += rr * dr[f] - ri * di[f]
-                    ai[f] += rr * di[f] + ri * dr[f]
+        _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True, nogil=True)
+def eig_sweep_serial(lr, li, Rr, Ri, D, sr, si, chunk, out):  # pragma: no cover - compiled
+    """:func:`eig_sweep` on the calling thread, without the GIL (the chunks in turn,
+    the same arithmetic): threads of one process sweep at the same time."""
+    nfreq = sr.shape[0]
+    nchunks = (nfreq + chunk - 1) // chunk
+    for c in range(nchunks):
+        _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True)
+def _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
+    """Chunk ``c`` of :func:`eig_sweep` (its frequencies ``c * chunk`` on)."""
+    n = lr.shape[0]
+    pm = Rr.shape[1]
+    nfreq = sr.shape[0]
+    f0 = c * chunk
+    nf = min(chunk, nfreq - f0)
+    accr = np.zeros((pm, nf))
+    acci = np.zeros((pm, nf))
+    dr = np.empty(nf)
+    di = np.empty(nf)
+    for k in range(n):
+        for f in range(nf):
+            a = sr[f0 + f] - lr[k]
+            b = si[f0 + f] - li[k]
+            den = a * a + b * b
+            dr[f] = a / den
+            di[f] = -b / den
         for ij in range(pm):
+            rr = Rr[k, ij]
+            ri = Ri[k, ij]
+            ar = accr[ij]
+            ai = acci[ij]
             for f in range(nf):
-                out[ij, f0 + f] = complex(accr[ij, f] + D[ij], acci[ij, f])
+                ar[f] += rr * dr[f] - ri * di[f]
+                ai[f] += rr * di[f] + ri * dr[f]
+    for ij in range(pm):
+        for f in range(nf):
+            out[ij, f0 + f] = complex(accr[ij, f] + D[ij], acci[ij, f])
 
 
 @njit(cache=True, parallel=True)
@@ -73,49 +93,66 @@ def modal2_sweep(w2, g, N0, N1, N2, D, sr, si, chunk, out):  # pragma: no cover 
     w2, g : (nq,) real; N0, N1, N2 : (nq, pm) real; D : (pm,) real;
     out : (pm, N) complex. Cost O(nq p m) per frequency, real coefficients.
     """
-    nq = w2.shape[0]
-    pm = N0.shape[1]
     nfreq = sr.shape[0]
     nchunks = (nfreq + chunk - 1) // chunk
     for c in prange(nchunks):
-        f0 = c * chunk
-        nf = min(chunk, nfreq - f0)
-        accr = np.zeros((pm, nf))
-        acci = np.zeros((pm, nf))
-        a0r = np.empty(nf)
-        a0i = np.empty(nf)
-        a1r = np.empty(nf)
-        a1i = np.empty(nf)
-        a2r = np.empty(nf)
-        a2i = np.empty(nf)
-        for k in range(nq):
-            for f in range(nf):
-                x = sr[f0 + f]
-                y = si[f0 + f]
-                s2r = x * x - y * y
-                s2i = 2.0 * x * y
-                dre = s2r + g[k] * x + w2[k]
-                dim = s2i + g[k] * y
-                den = dre * dre + dim * dim
-                # 1/d, s/d, s^2/d
-                a0r[f] = dre / den
-                a0i[f] = -dim / den
-                a1r[f] = x * a0r[f] - y * a0i[f]
-                a1i[f] = x * a0i[f] + y * a0r[f]
-                a2r[f] = s2r * a0r[f] - s2i * a0i[f]
-                a2i[f] = s2r * a0i[f] + s2i * a0r[f]
-            for ij in range(pm):
-                n0 = N0[k, ij]
-                n1 = N1[k, ij]
-                n2 = N2[k, ij]
-                ar = accr[ij]
-                ai = acci[ij]
-                for f in range(nf):
-                    ar[f] += n0 * a0r[f] + n1 * a1r[f] + n2 * a2r[f]
-                    ai[f] += n0 * a0i[f] + n1 * a1i[f] + n2 * a2i[f]
+        _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True, nogil=True)
+def modal2_sweep_serial(w2, g, N0, N1, N2, D, sr, si, chunk, out):  # pragma: no cover - compiled
+    """:func:`modal2_sweep` on the calling thread, without the GIL (the chunks in turn,
+    the same arithmetic): threads of one process sweep at the same time."""
+    nfreq = sr.shape[0]
+    nchunks = (nfreq + chunk - 1) // chunk
+    for c in range(nchunks):
+        _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True)
+def _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
+    """Chunk ``c`` of :func:`modal2_sweep` (its frequencies ``c * chunk`` on)."""
+    nq = w2.shape[0]
+    pm = N0.shape[1]
+    nfreq = sr.shape[0]
+    f0 = c * chunk
+    nf = min(chunk, nfreq - f0)
+    accr = np.zeros((pm, nf))
+    acci = np.zeros((pm, nf))
+    a0r = np.empty(nf)
+    a0i = np.empty(nf)
+    a1r = np.empty(nf)
+    a1i = np.empty(nf)
+    a2r = np.empty(nf)
+    a2i = np.empty(nf)
+    for k in range(nq):
+        for f in range(nf):
+            x = sr[f0 + f]
+            y = si[f0 + f]
+            s2r = x * x - y * y
+            s2i = 2.0 * x * y
+            dre = s2r + g[k] * x + w2[k]
+            dim = s2i + g[k] * y
+            den = dre * dre + dim * dim
+            # 1/d, s/d, s^2/d
+            a0r[f] = dre / den
+            a0i[f] = -dim / den
+            a1r[f] = x * a0r[f] - y * a0i[f]
+            a1i[f] = x * a0i[f] + y * a0r[f]
+            a2r[f] = s2r * a0r[f] - s2i * a0i[f]
+            a2i[f] = s2r * a0i[f] + s2i * a0r[f]
         for ij in range(pm):
+            n0 = N0[k, ij]
+            n1 = N1[k, ij]
+            n2 = N2[k, ij]
+            ar = accr[ij]
+            ai = acci[ij]
             for f in range(nf):
-                out[ij, f0 + f] = complex(accr[ij, f] + D[ij], acci[ij, f])
+                ar[f] += n0 * a0r[f] + n1 * a1r[f] + n2 * a2r[f]
+                ai[f] += n0 * a0i[f] + n1 * a1i[f] + n2 * a2i[f]
+    for ij in range(pm):
+        for f in range(nf):
+            out[ij, f0 + f] = complex(accr[ij, f] + D[ij], acci[ij, f])
 
 
 @njit(cache=True, parallel=True)
@@ -128,112 +165,129 @@ def schur_sweep(T, blk, Bz, Cz, D, sr, si, chunk, out):  # pragma: no cover - co
     once, the frequencies (times inputs) in the innermost loop. Cost
     O(n^2 m) per frequency.
     """
+    nfreq = sr.shape[0]
+    nchunks = (nfreq + chunk - 1) // chunk
+    for c in prange(nchunks):
+        _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True, nogil=True)
+def schur_sweep_serial(T, blk, Bz, Cz, D, sr, si, chunk, out):  # pragma: no cover - compiled
+    """:func:`schur_sweep` on the calling thread, without the GIL (the chunks in turn,
+    the same arithmetic): threads of one process sweep at the same time."""
+    nfreq = sr.shape[0]
+    nchunks = (nfreq + chunk - 1) // chunk
+    for c in range(nchunks):
+        _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c)
+
+
+@njit(cache=True)
+def _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
+    """Chunk ``c`` of :func:`schur_sweep` (its frequencies ``c * chunk`` on)."""
     n = T.shape[0]
     m = Bz.shape[1]
     p = Cz.shape[0]
     nfreq = sr.shape[0]
-    nchunks = (nfreq + chunk - 1) // chunk
-    for c in prange(nchunks):
-        f0 = c * chunk
-        nf = min(chunk, nfreq - f0)
-        nc = m * nf
-        Xr = np.empty((n, nc))
-        Xi = np.empty((n, nc))
-        cr = np.empty(nc)
-        ci = np.empty(nc)
-        r0r = np.empty(nc)
-        r0i = np.empty(nc)
-        r1r = np.empty(nc)
-        r1i = np.empty(nc)
+    f0 = c * chunk
+    nf = min(chunk, nfreq - f0)
+    nc = m * nf
+    Xr = np.empty((n, nc))
+    Xi = np.empty((n, nc))
+    cr = np.empty(nc)
+    ci = np.empty(nc)
+    r0r = np.empty(nc)
+    r0i = np.empty(nc)
+    r1r = np.empty(nc)
+    r1i = np.empty(nc)
+    for i in range(m):
+        for f in range(nf):
+            cr[i * nf + f] = sr[f0 + f]
+            ci[i * nf + f] = si[f0 + f]
+    k = n - 1
+    while k >= 0:
+        two = blk[k] == 2
+        top = k - 1 if two else k
+        # right-hand sides of rows top..k plus T[row, j>k] x_j (sI - T has -T off the diagonal)
         for i in range(m):
             for f in range(nf):
-                cr[i * nf + f] = sr[f0 + f]
-                ci[i * nf + f] = si[f0 + f]
-        k = n - 1
-        while k >= 0:
-            two = blk[k] == 2
-            top = k - 1 if two else k
-            # right-hand sides of rows top..k plus T[row, j>k] x_j (sI - T has -T off the diagonal)
-            for i in range(m):
-                for f in range(nf):
-                    r1r[i * nf + f] = Bz[k, i]
-                    r1i[i * nf + f] = 0.0
-                    r0r[i * nf + f] = Bz[top, i]
-                    r0i[i * nf + f] = 0.0
-            rowk = T[k, k + 1:]
-            for jj in range(rowk.shape[0]):
-                t = rowk[jj]
+                r1r[i * nf + f] = Bz[k, i]
+                r1i[i * nf + f] = 0.0
+                r0r[i * nf + f] = Bz[top, i]
+                r0i[i * nf + f] = 0.0
+        rowk = T[k, k + 1:]
+        for jj in range(rowk.shape[0]):
+            t = rowk[jj]
+            xr = Xr[k + 1 + jj]
+            xi = Xi[k + 1 + jj]
+            for col in range(nc):
+                r1r[col] += t * xr[col]
+                r1i[col] += t * xi[col]
+        if two:
+            rowt = T[top, k + 1:]
+            for jj in range(rowt.shape[0]):
+                t = rowt[jj]
                 xr = Xr[k + 1 + jj]
                 xi = Xi[k + 1 + jj]
                 for col in range(nc):
-                    r1r[col] += t * xr[col]
-                    r1i[col] += t * xi[col]
-            if two:
-                rowt = T[top, k + 1:]
-                for jj in range(rowt.shape[0]):
-                    t = rowt[jj]
-                    xr = Xr[k + 1 + jj]
-                    xi = Xi[k + 1 + jj]
-                    for col in range(nc):
-                        r0r[col] += t * xr[col]
-                        r0i[col] += t * xi[col]
-                a = T[top, top]
-                b = T[top, k]
-                cc = T[k, top]
-                d = T[k, k]
-                mu = 0.5 * (a + d)
-                disc = 0.25 * (a - d) * (a - d) + b * cc
-                nu = np.sqrt(-disc) if disc < 0.0 else 0.0
-                xrow0r = Xr[top]
-                xrow0i = Xi[top]
-                xrow1r = Xr[k]
-                xrow1i = Xi[k]
-                for col in range(nc):
-                    # det = (s - mu - j nu)(s - mu + j nu), each factor accurate
-                    e1r = cr[col] - mu
-                    e1i = ci[col] - nu
-                    e2i = ci[col] + nu
-                    detr = e1r * e1r - e1i * e2i
-                    deti = e1r * (e1i + e2i)
-                    den = detr * detr + deti * deti
-                    ivr = detr / den
-                    ivi = -deti / den
-                    # x0 = ((s - d) r0 + b r1) / det, x1 = (c r0 + (s - a) r1) / det
-                    n0r = (cr[col] - d) * r0r[col] - ci[col] * r0i[col] + b * r1r[col]
-                    n0i = (cr[col] - d) * r0i[col] + ci[col] * r0r[col] + b * r1i[col]
-                    n1r = cc * r0r[col] + (cr[col] - a) * r1r[col] - ci[col] * r1i[col]
-                    n1i = cc * r0i[col] + (cr[col] - a) * r1i[col] + ci[col] * r1r[col]
-                    xrow0r[col] = n0r * ivr - n0i * ivi
-                    xrow0i[col] = n0r * ivi + n0i * ivr
-                    xrow1r[col] = n1r * ivr - n1i * ivi
-                    xrow1i[col] = n1r * ivi + n1i * ivr
-            else:
-                tkk = T[k, k]
-                xrowr = Xr[k]
-                xrowi = Xi[k]
-                for col in range(nc):
-                    er = cr[col] - tkk
-                    ei = ci[col]
-                    den = er * er + ei * ei
-                    xrowr[col] = (r1r[col] * er + r1i[col] * ei) / den
-                    xrowi[col] = (r1i[col] * er - r1r[col] * ei) / den
-            k = top - 1
-        yr = np.empty(nf)
-        yi = np.empty(nf)
-        for o in range(p):
-            for i in range(m):
+                    r0r[col] += t * xr[col]
+                    r0i[col] += t * xi[col]
+            a = T[top, top]
+            b = T[top, k]
+            cc = T[k, top]
+            d = T[k, k]
+            mu = 0.5 * (a + d)
+            disc = 0.25 * (a - d) * (a - d) + b * cc
+            nu = np.sqrt(-disc) if disc < 0.0 else 0.0
+            xrow0r = Xr[top]
+            xrow0i = Xi[top]
+            xrow1r = Xr[k]
+            xrow1i = Xi[k]
+            for col in range(nc):
+                # det = (s - mu - j nu)(s - mu + j nu), each factor accurate
+                e1r = cr[col] - mu
+                e1i = ci[col] - nu
+                e2i = ci[col] + nu
+                detr = e1r * e1r - e1i * e2i
+                deti = e1r * (e1i + e2i)
+                den = detr * detr + deti * deti
+                ivr = detr / den
+                ivi = -deti / den
+                # x0 = ((s - d) r0 + b r1) / det, x1 = (c r0 + (s - a) r1) / det
+                n0r = (cr[col] - d) * r0r[col] - ci[col] * r0i[col] + b * r1r[col]
+                n0i = (cr[col] - d) * r0i[col] + ci[col] * r0r[col] + b * r1i[col]
+                n1r = cc * r0r[col] + (cr[col] - a) * r1r[col] - ci[col] * r1i[col]
+                n1i = cc * r0i[col] + (cr[col] - a) * r1i[col] + ci[col] * r1r[col]
+                xrow0r[col] = n0r * ivr - n0i * ivi
+                xrow0i[col] = n0r * ivi + n0i * ivr
+                xrow1r[col] = n1r * ivr - n1i * ivi
+                xrow1i[col] = n1r * ivi + n1i * ivr
+        else:
+            tkk = T[k, k]
+            xrowr = Xr[k]
+            xrowi = Xi[k]
+            for col in range(nc):
+                er = cr[col] - tkk
+                ei = ci[col]
+                den = er * er + ei * ei
+                xrowr[col] = (r1r[col] * er + r1i[col] * ei) / den
+                xrowi[col] = (r1i[col] * er - r1r[col] * ei) / den
+        k = top - 1
+    yr = np.empty(nf)
+    yi = np.empty(nf)
+    for o in range(p):
+        for i in range(m):
+            for f in range(nf):
+                yr[f] = D[o, i]
+                yi[f] = 0.0
+            for kk in range(n):
+                cz = Cz[o, kk]
+                xr = Xr[kk, i * nf:(i + 1) * nf]
+                xi = Xi[kk, i * nf:(i + 1) * nf]
                 for f in range(nf):
-                    yr[f] = D[o, i]
-                    yi[f] = 0.0
-                for kk in range(n):
-                    cz = Cz[o, kk]
-                    xr = Xr[kk, i * nf:(i + 1) * nf]
-                    xi = Xi[kk, i * nf:(i + 1) * nf]
-                    for f in range(nf):
-                        yr[f] += cz * xr[f]
-                        yi[f] += cz * xi[f]
-                for f in range(nf):
-                    out[o, i, f0 + f] = complex(yr[f], yi[f])
+                    yr[f] += cz * xr[f]
+                    yi[f] += cz * xi[f]
+            for f in range(nf):
+                out[o, i, f0 + f] = complex(yr[f], yi[f])
 
 
 @njit(cache=True, parallel=True)
@@ -258,7 +312,7 @@ def hessenberg_sweep(H, L, R, D, sr, si, chunk, out, pivmin):  # pragma: no cove
         _hessenberg_block(H, L, R, D, sr, si, f0, f1, out, pivmin)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def hessenberg_points(H, L, R, D, sr, si, out, pivmin):  # pragma: no cover - compiled
     """:func:`hessenberg_sweep` on one thread: a few points, no thread start-up."""
     _hessenberg_block(H, L, R, D, sr, si, 0, sr.shape[0], out, pivmin)
@@ -382,7 +436,7 @@ def _hessenberg_block(H, L, R, D, sr, si, f0, f1, out, pivmin):  # pragma: no co
                 out[cq, t, f] = complex(yr[cq, t] + D[cq, t], yi[cq, t])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def real_to_complex_schur(T, Tr, Ti, rot):  # pragma: no cover - compiled
     """Complex triangular Schur form ``Tc = G^H T G`` of a real (standardised) one.
 
@@ -470,6 +524,15 @@ def triangular_eigenvectors(Tr, Ti, Wt, ks):  # pragma: no cover - compiled
             _eigenvector_block(Tr, Ti, Wt, ks, nblk - 1 - t)
 
 
+@njit(cache=True, nogil=True)
+def triangular_eigenvectors_serial(Tr, Ti, Wt, ks):  # pragma: no cover - compiled
+    """:func:`triangular_eigenvectors` on the calling thread, without the GIL."""
+    nk = ks.shape[0]
+    nblk = (nk + _EIG_BLOCK - 1) // _EIG_BLOCK
+    for t in range(nblk):
+        _eigenvector_block(Tr, Ti, Wt, ks, t)
+
+
 @njit(cache=True)
 def _eigenvector_block(Tr, Ti, Wt, ks, blk):  # pragma: no cover - compiled
     """Eigenvectors ``ks[blk * _EIG_BLOCK:(blk + 1) * _EIG_BLOCK]`` (see above)."""
@@ -545,7 +608,7 @@ def _eigenvector_block(Tr, Ti, Wt, ks, blk):  # pragma: no cover - compiled
             row[i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def conjugate_partners(Wt, rot, pairs):  # pragma: no cover - compiled
     """Fill row ``k+1`` of ``Wt`` from row ``k`` for each 2x2 block ``k`` in ``pairs``.
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels
+from . import _factors
 from ._factors import EPS, _c, freq_chunk
 
 #: Coefficients below this fraction of the largest of their kind (same output or
@@ -84,7 +84,7 @@ class Modal2Factors:
         nq, p, m = N0.shape
         out = np.empty((p * m, s.size), dtype=complex)
         flat = [_c(N.reshape(nq, p * m)) for N in (N0, N1, N2)]
-        _kernels.modal2_sweep(self.w2, self.g, *flat, _c(num.D, float).reshape(-1),
+        _factors.kernel("modal2_sweep")(self.w2, self.g, *flat, _c(num.D, float).reshape(-1),
                               _c(s.real), _c(s.imag), freq_chunk(16 * p * m), out)
         out = out.reshape(p, m, s.size)
         mask = np.zeros(s.size, bool)
