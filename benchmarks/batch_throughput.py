@@ -4,25 +4,29 @@ The study: the built-in reference helicopter (``assemblies/reference_helicopter.
 over cushion stiffness x seat damping x pilot (``--cases`` of them, taken from a
 4 x 3 x 2 factorial, repeated with finer grids if more are asked for). The pilot is the
 ``feedthrough`` option of the collective inceptor (Mayo mesomorphic or ectomorphic), swept
-by an option axis. No stability, no reports (as the issue's figure).
+by an option axis. No stability, no reports (as the issue's figure). Each case is the GVI
+analysis as ``masst gvi`` runs it: the 603-frequency sweep, the indices, N_b/rev, the hub
+loads and the 7-speed operating band (a rebuild at each rotor speed).
 
 Printed, all measured in the same run:
 
-- the bare ``masst.frequency_response`` of the reference model on its GVI grid (the unit;
-  the goal is a per-case wall time of at most 3 times it, i.e. about 3,000 cases a
-  minute for a 20 ms sweep);
+- the sweeps of the reference model on its GVI grid, one input: ``masst.frequency_response``
+  (the unit; the goal is a per-case wall time of at most 3 times it), python-control's
+  ``StateSpace.__call__`` (slycot TB05AD) and a per-frequency ``scipy.linalg.solve``;
 - per configuration (threads with 1 and 2 workers; processes with 2 with ``--processes``):
-  wall time, cases per minute, per-case wall time (wall / cases) and its ratio to the
-  bare sweep, and the chunking (cases per Dask task);
+  wall time, cases per minute, per-case wall time (wall / cases), its ratio to each sweep,
+  the process CPU time per case, and the chunking (cases per Dask task);
 - the share of the wall time that Dask's scheduling takes: the same number of tasks,
   doing nothing, through the same scheduler, over the study's wall time (the goal: under
-  5 %).
+  5 %);
+- the load average before and after (the machine this was written on is shared: 2 cores,
+  several jobs; quote the ratios, and repeat with ``--rounds``).
 
 Every configuration writes the same numbers (the tests check this bit for bit); only the
-time differs. The machine this was written on is shared (2 cores, several jobs): quote the
-ratios.
+time differs.
 
-Run: ``python benchmarks/batch_throughput.py [--cases 24] [--repeat 5] [--processes]``.
+Run: ``python benchmarks/batch_throughput.py [--cases 24] [--repeat 5] [--rounds 1]
+[--processes]``.
 """
 
 from __future__ import annotations
@@ -73,17 +77,37 @@ def _cases(n: int) -> str:
     return "\n".join(rows[:n])
 
 
-def _bare_sweep(repeat: int) -> float:
+def _sweeps(repeat: int) -> dict[str, float]:
+    """Median wall times of the reference model's GVI sweep: masst and its peers."""
+    import control
+    import scipy.linalg
+
     asm = masst.load_assembly("reference")
     model = asm.build()
     freq, inp = gvi_sweep(asm)
-    masst.frequency_response(model, freq, inputs=[inp])   # numba caches loaded
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        masst.frequency_response(model, freq, inputs=[inp])
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    one = model.select(inputs=[inp])
+    A, B, C, D = one.A, one.B, one.C, one.D
+    ss = control.ss(A, B, C, D)
+    s = 2j * np.pi * freq
+    eye = np.eye(A.shape[0])
+
+    def scipy_solve():
+        return [C @ scipy.linalg.solve(x * eye - A, B) + D for x in s]
+
+    runs = {"masst.frequency_response": lambda: masst.frequency_response(model, freq,
+                                                                         inputs=[inp]),
+            "python-control (slycot)": lambda: ss(s),
+            "scipy.linalg.solve per frequency": scipy_solve}
+    out = {}
+    for name, run in runs.items():
+        run()   # numba caches loaded, slycot imported
+        times = []
+        for _ in range(repeat if name.startswith("masst") else max(1, repeat // 2)):
+            t0 = time.perf_counter()
+            run()
+            times.append(time.perf_counter() - t0)
+        out[name] = statistics.median(times)
+    return out
 
 
 def _scheduling_seconds(n_tasks: int, workers: int, processes: bool) -> float:
@@ -118,38 +142,52 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=int, default=24)
     ap.add_argument("--repeat", type=int, default=5, help="repeats of the bare sweep")
+    ap.add_argument("--rounds", type=int, default=1, help="repeats of every configuration")
     ap.add_argument("--processes", action="store_true", help="also local processes x 2")
     args = ap.parse_args()
     print(f"{platform.node()}: {os.cpu_count()} CPUs, load average "
           f"{os.getloadavg()[0]:.1f}; {args.cases} cases of the reference helicopter")
-    sweep = _bare_sweep(args.repeat)
-    print(f"bare frequency_response of the reference model: {1e3 * sweep:.1f} ms (the unit)")
+    sweeps = _sweeps(args.repeat)
+    unit = sweeps["masst.frequency_response"]
+    for name, sec in sweeps.items():
+        print(f"  sweep of the reference model, 603 frequencies, {name}: {1e3 * sec:.1f} ms"
+              + (" (the unit)" if sec is unit else f" ({sec / unit:.1f}x the unit)"))
     configs = [("threads", 1, False), ("threads", 2, False)]
     if args.processes:
         configs.append(("processes", 2, True))
+    peers = [n for n in sweeps if not n.startswith("masst")]
     print(f"{'configuration':14s} {'workers':>7s} {'cases/task':>10s} {'wall s':>8s} "
-          f"{'cases/min':>10s} {'ms/case':>9s} {'x sweep':>8s} {'scheduling':>11s}")
+          f"{'cases/min':>10s} {'ms/case':>9s} {'x sweep':>8s} "
+          + " ".join(f"{'x ' + n.split()[0]:>16s}" for n in peers)
+          + f" {'CPU ms/case':>11s} {'scheduling':>11s}")
     tmp = Path(tempfile.mkdtemp(prefix="masst-batch-bench-"))
     try:
-        for name, workers, processes in configs:
-            f = tmp / f"{name}-{workers}.yaml"
-            f.write_text(STUDY.format(cases=_cases(args.cases)))
-            study = load_study(f)
-            out = tmp / f"{name}-{workers}"
-            size = min(16, max(1, math.ceil(len(study.cases) / (4 * workers))))  # the default
-            t0 = time.perf_counter()
-            res = run_study(study, out, workers=workers, processes=processes, report=False)
-            wall = time.perf_counter() - t0
-            assert not res.failed, res.failed
-            n = len(res.computed)
-            n_tasks = math.ceil(n / size)
-            share = _scheduling_seconds(n_tasks, workers, processes) / wall
-            per_case = wall / n
-            print(f"{name:14s} {workers:7d} {size:10d} {wall:8.2f} {60 * n / wall:10.1f} "
-                  f"{1e3 * per_case:9.1f} {per_case / sweep:8.1f} {100 * share:10.2f}%")
-            print(f"{'':14s} (cases computed for {_log_seconds(out):.2f} s of the wall time)")
+        for rnd in range(args.rounds):
+            for name, workers, processes in configs:
+                f = tmp / f"{name}-{workers}-{rnd}.yaml"
+                f.write_text(STUDY.format(cases=_cases(args.cases)))
+                study = load_study(f)
+                out = tmp / f"{name}-{workers}-{rnd}"
+                size = min(16, max(1, math.ceil(len(study.cases) / (4 * workers))))  # default
+                t0, c0 = time.perf_counter(), time.process_time()
+                res = run_study(study, out, workers=workers, processes=processes,
+                                report=False)
+                wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+                assert not res.failed, res.failed
+                n = len(res.computed)
+                n_tasks = math.ceil(n / size)
+                share = _scheduling_seconds(n_tasks, workers, processes) / wall
+                per_case = wall / n
+                cpu_note = f"{1e3 * cpu / n:11.1f}" if not processes else f"{'(workers)':>11s}"
+                print(f"{name:14s} {workers:7d} {size:10d} {wall:8.2f} {60 * n / wall:10.1f} "
+                      f"{1e3 * per_case:9.1f} {per_case / unit:8.2f} "
+                      + " ".join(f"{per_case / sweeps[p]:16.2f}" for p in peers)
+                      + f" {cpu_note} {100 * share:10.2f}%")
+                print(f"{'':14s} (cases computed for {_log_seconds(out):.2f} s of the wall "
+                      f"time)")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

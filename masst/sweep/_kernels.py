@@ -44,7 +44,7 @@ def eig_sweep(lr, li, Rr, Ri, D, sr, si, chunk, out):  # pragma: no cover - comp
         _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def eig_sweep_serial(lr, li, Rr, Ri, D, sr, si, chunk, out):  # pragma: no cover - compiled
     """:func:`eig_sweep` on the calling thread, without the GIL (the chunks in turn,
     the same arithmetic): threads of one process sweep at the same time."""
@@ -54,7 +54,7 @@ def eig_sweep_serial(lr, li, Rr, Ri, D, sr, si, chunk, out):  # pragma: no cover
         _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _eig_sweep_chunk(lr, li, Rr, Ri, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
     """Chunk ``c`` of :func:`eig_sweep` (its frequencies ``c * chunk`` on)."""
     n = lr.shape[0]
@@ -99,7 +99,7 @@ def modal2_sweep(w2, g, N0, N1, N2, D, sr, si, chunk, out):  # pragma: no cover 
         _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def modal2_sweep_serial(w2, g, N0, N1, N2, D, sr, si, chunk, out):  # pragma: no cover - compiled
     """:func:`modal2_sweep` on the calling thread, without the GIL (the chunks in turn,
     the same arithmetic): threads of one process sweep at the same time."""
@@ -109,7 +109,7 @@ def modal2_sweep_serial(w2, g, N0, N1, N2, D, sr, si, chunk, out):  # pragma: no
         _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _modal2_sweep_chunk(w2, g, N0, N1, N2, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
     """Chunk ``c`` of :func:`modal2_sweep` (its frequencies ``c * chunk`` on)."""
     nq = w2.shape[0]
@@ -171,7 +171,7 @@ def schur_sweep(T, blk, Bz, Cz, D, sr, si, chunk, out):  # pragma: no cover - co
         _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def schur_sweep_serial(T, blk, Bz, Cz, D, sr, si, chunk, out):  # pragma: no cover - compiled
     """:func:`schur_sweep` on the calling thread, without the GIL (the chunks in turn,
     the same arithmetic): threads of one process sweep at the same time."""
@@ -181,7 +181,7 @@ def schur_sweep_serial(T, blk, Bz, Cz, D, sr, si, chunk, out):  # pragma: no cov
         _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _schur_sweep_chunk(T, blk, Bz, Cz, D, sr, si, chunk, out, c):  # pragma: no cover - compiled
     """Chunk ``c`` of :func:`schur_sweep` (its frequencies ``c * chunk`` on)."""
     n = T.shape[0]
