@@ -40,6 +40,7 @@ from masst.stability import (
     pilot_vehicle_loop,
     population_study,
     root_locus,
+    save_population,
     stability_limits,
 )
 from masst.stability.plots import plot_nyquist, plot_root_locus, plot_stability_limits
@@ -64,7 +65,7 @@ def seed001(out: Path | None) -> None:
             gc = [c.critical_gear_ratio for c in st.critical if p in c.pilot]
             print(f"   {p}: mean critical gear ratio {np.mean(gc):.3f}")
         if out is not None:
-            st.to_csv(out / f"seed001_delta3_{d3 or 0:g}.csv")
+            save_population(st, out / f"seed001_delta3_{d3 or 0:g}.csv")
     plant = heave_coning_system()
     pilot = masst.library.get("bdft/seed001/NP-01/run1")
     loops = {f"G = {g}": pilot_vehicle_loop(plant, pilot, g).loop for g in (0.5, 0.7, 0.9, 1.1)}

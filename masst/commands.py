@@ -211,6 +211,7 @@ def _show(asm, params, names, out, tables: bool = True) -> dict:
 
 def _gvi(args, out, assembly_path, parse_params) -> int:
     from .analyses import gvi_sweep
+    from .indices import save_gvi
 
     if args.output:
         _output_file(args, (".csv",))
@@ -218,10 +219,10 @@ def _gvi(args, out, assembly_path, parse_params) -> int:
     gvi_sweep(asm)  # no GVI configured: fail before building
     res = _show(asm, parse_params(args.param), ("gvi",), out, tables=args.output != "-")["gvi"]
     if args.output == "-":  # the CSV is the output: no table mixed into it
-        _to_stdout(res.gvi.to_csv, ".csv")
+        _to_stdout(lambda p: save_gvi(res.gvi, p), ".csv")
         return 0
     if args.output:
-        res.gvi.to_csv(args.output)
+        save_gvi(res.gvi, args.output, force=args.force)
         out(f"wrote {args.output}")
     return 0
 

@@ -616,7 +616,9 @@ def write_seeds(folder: Path) -> dict[str, list[Path]]:
     seeds["uff"] = [folder / "modes.uff", folder / "frf.uff", folder / "modes2414.uff"]
     freq = np.linspace(1.0, 30.0, 8)
     res = masst.indices.gvi_from_subindices(freq, *(np.abs(rng.standard_normal((4, 8)))))
-    seeds["gvi_h5"] = [res.to_hdf5(folder / "gvi.h5")]
+    from masst.indices import save_gvi
+
+    seeds["gvi_h5"] = [save_gvi(res, folder / "gvi.h5")]
     return seeds
 
 
@@ -705,9 +707,9 @@ def _read_model(path: Path):
 
 
 def _read_gvi(path: Path):
-    from masst.indices import GVIResult
+    from masst.indices import load_gvi
 
-    GVIResult.from_hdf5(path)
+    load_gvi(path)
 
 
 def _read_op2(path: Path):

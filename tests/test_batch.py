@@ -107,7 +107,7 @@ def test_threads_cluster_and_one_by_one_are_identical(study100, threads_run, tmp
         metric, ids = f["metric"][()], f["case_id"].asstr()[()]
     gvi_nb = {c.id: float(runs[c.id].nb_rev.get("gvi")[0]) for c in study100.cases}
     np.testing.assert_array_equal(metric[:, 0], [gvi_nb[i] for i in ids])
-    assert (out_a / "failures.csv").read_text().count("\n") == 1  # header only
+    assert (out_a / "failures.csv").read_text().count("\n") == 2  # the mark and the header
     html = (out_a / "index.html").read_text()
     best = min(gvi_nb, key=gvi_nb.get)
     assert "Ranking by GVI at N_b/rev" in html and html.index(best) < html.index(max(gvi_nb,
@@ -212,7 +212,7 @@ def test_failures_recorded_stability_and_case_reports(tmp_path):
     # eye/rigid has the input a_head, not the a_seat the file connects
     assert err["error"] == "SpecError" and "has no input 'a_seat'" in err["message"]
     with open(out / "failures.csv", newline="") as fh:
-        fails = list(csv.reader(fh))
+        fails = list(csv.reader(ln for ln in fh if not ln.startswith("#")))
     assert len(fails) == 2 and fails[1][:4] == [bad.id, "30 kN/m", "eye/rigid", "SpecError"]
     assert fails[1][4] == err["message"]
     # stability of the configured loop for each done case, one row per pilot and gear ratio;
@@ -325,6 +325,67 @@ def test_reports_of_cases_computed_in_worker_processes_build_nothing(tmp_path, m
     analysis("gvi").write_csv(alone["gvi"], tmp_path / "alone")
     assert (tmp_path / "procs" / "best" / "gvi.csv").read_text() == \
         (tmp_path / "alone" / "gvi.csv").read_text()
+
+
+def test_resumed_summary_reports_earlier_cases_from_kept_results(tmp_path, monkeypatch):
+    """A study whose summary was never written (the run stopped after its cases): the resumed
+    run renders the best and worst reports from the cases' kept results, building and
+    sweeping nothing; the reports equal those of the case computed on its own."""
+    import masst.assembly.model
+    import masst.assembly.prepared
+    import masst.sweep
+    from masst.analyses import run_analyses
+
+    f = tmp_path / "s.yaml"
+    f.write_text(SMALL_STUDY.format(assembly=DATA / "small.yaml").replace(
+        "eye/rigid", "bdft/mayo/ectomorphic"))
+    study = load_study(f)
+    out = tmp_path / "out"
+    # one case per task: each is its task's best and worst, so each keeps its results
+    monkeypatch.setattr("masst.batch.summary.write_index", lambda *a, **k: None)
+    first = run_study(study, out, workers=1, chunk_size=1)
+    monkeypatch.undo()
+    assert len(first.computed) == 3 and not (out / "index.html").exists()
+    assert all(case_store.kept_path(out / "cases", c.id).exists() for c in study.cases)
+    counts = {"build": 0, "sweep": 0}
+
+    def counted(name, func):
+        def wrapper(*args, **kwargs):
+            counts[name] += 1
+            return func(*args, **kwargs)
+        return wrapper
+
+    for owner, attr, name in ((masst.assembly.model.Assembly, "build", "build"),
+                              (masst.assembly.prepared.PreparedAssembly, "build", "build"),
+                              (masst.sweep, "frequency_response", "sweep"),
+                              (masst.sweep, "frequency_response_batch", "sweep")):
+        monkeypatch.setattr(owner, attr, counted(name, getattr(owner, attr)))
+    res = run_study(study, out, resume=True, workers=1)
+    assert sorted(res.skipped) == sorted(c.id for c in study.cases) and not res.computed
+    assert counts == {"build": 0, "sweep": 0}
+    monkeypatch.undo()
+    index = (out / "index.html").read_text()
+    best_id = index.split("best case ")[1].split("<")[0]
+    worst_id = index.split("worst case ")[1].split("<")[0]
+    # only the study's best and worst keep their results
+    assert sorted(p.name for p in (out / "cases").glob("*.kept.h5")) == sorted(
+        case_store.kept_path(out / "cases", i).name for i in {best_id, worst_id})
+    for sub, cid in (("best", best_id), ("worst", worst_id)):
+        case = study.case(cid)
+        alone = run_analyses(study.case_assembly(case), dict(case.parameters))
+        ref = tmp_path / f"alone_{sub}"
+        ref.mkdir()
+        for a, result in alone.items():
+            a.write_csv(result, ref)
+        for name in sorted(os.listdir(ref)):  # gvi, nbrev, responses, modes, stability
+            assert (out / sub / name).read_text() == (ref / name).read_text(), (sub, name)
+        page = (out / sub / "index.html").read_text()
+        assert page.count("<img") == html_images(alone) and "Pilot-vehicle stability" in page
+
+
+def html_images(results) -> int:
+    """Figures of the report page of ``results`` (each analysis's section)."""
+    return sum(a.html(r, results.assembly).count("<img") for a, r in results.items())
 
 
 def test_output_folder_rules_and_cli_errors(tmp_path, capsys):

@@ -66,7 +66,8 @@ def test_gvi_csv_on_standard_output(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     res = _masst("gvi", str(ROOT / "tests" / "data" / "batch" / "small.yaml"), "-o", "-")
     assert res.returncode == 0, res.stderr
-    assert res.stdout.startswith("# MASST-py GVI result") and "peak" not in res.stdout
+    assert res.stdout.startswith("# MASST-py ") and "# GVI result" in res.stdout
+    assert "peak" not in res.stdout
     assert sorted(os.listdir(tmp_path)) == []
 
 

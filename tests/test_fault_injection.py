@@ -15,12 +15,14 @@ Faults:
 
 Writers: every ``save_<kind>`` of the persistence layer (models and their MATLAB export,
 frequency responses, simulations, measured runs, modal tables, model families, in each
-of their layouts), ``GVIResult.to_csv/to_hdf5``, ``write_report`` and the CLI ``build``
-and ``report``.
+of their layouts; the index and stability results: GVI, N_b/rev, harmonics, hub loads,
+population studies, the operating band; the CSV table writers themselves), ``write_report``
+and the CLI ``build`` and ``report``.
 """
 
 import contextlib
 import csv
+import dataclasses
 import errno
 import gc
 import os
@@ -57,12 +59,22 @@ def outputs():
     f = np.linspace(1.0, 30.0, 400)
     g_big = masst.indices.gvi_from_subindices(f, *np.abs(rng.standard_normal((4, f.size))))
     g_small = masst.indices.gvi_from_subindices([1.0], [0.1], [0.2], [0.3], [0.4])
+    from masst.indices import (
+        save_gvi,
+        save_harmonics,
+        save_hub_loads,
+        save_nbrev,
+        save_operating_band,
+    )
     from masst.io import (
         save_frequency_response,
         save_modal_table,
         save_model,
+        save_records_csv,
+        save_table_csv,
         save_timeseries,
     )
+    from masst.stability import save_population
     from masst.timedomain import save_simulation
     from masst.trim import ModelFamily, save_family
 
@@ -77,16 +89,69 @@ def outputs():
     fam_big = ModelFamily.from_grid([("V", "m/s")], [[0.0, 10.0]], [big, big])
     fam_small = ModelFamily.from_grid([("V", "m/s")], [[0.0, 10.0]], [small, small])
 
+    nb_small = masst.indices.nbrev(g_big, 5, 3.0, band=0.0)
+    names = tuple(f"q{k}" for k in range(120))  # a long summary: past the 4 kB limit below
+    nb_big = dataclasses.replace(nb_small, names=names,
+                                 **{k: rng.standard_normal(120)
+                                    for k in ("value", "band_min", "band_max", "band_mean")})
+    ph = lambda *shape: rng.standard_normal(shape) + 1j * rng.standard_normal(shape)  # noqa: E731
+
+    def harmonics(nh):
+        return masst.indices.harmonic_gvi(4.0, np.arange(1, nh + 1), seat_z=ph(nh),
+                                          hand_col=ph(3, nh), hand_cyc=ph(3, nh), eye_z=ph(nh),
+                                          foot=ph(3, nh))
+
+    loads_small = masst.indices.HubLoadSet([5], ph(6, 1))
+    loads_big = masst.indices.HubLoadSet(np.arange(1, 41), ph(6, 40))
+    plant = System.from_zpk([], [-1.0, -1.0], 10.0, inputs=["theta_0"], outputs=["az"],
+                            input_units="rad", output_units="m/s^2")
+    pilots = {n: System.from_zpk([], [-1.0], -k, inputs=["a"], outputs=["d"],
+                                 input_units="m/s^2", output_units="rad") for n, k in
+              (("a", 0.1), ("b", 0.2))}
+    pop_small = masst.stability.population_study(plant, {"a": pilots["a"]}, [1.0],
+                                                 library=False)
+    pop_big = masst.stability.population_study(plant, pilots,
+                                               np.linspace(0.5, 5.0, 16), library=False)
+    from masst.analyses.operating_band import OperatingBand
+
+    def band(ns):
+        pct = np.linspace(97.0, 103.0, ns)
+        return OperatingBand(pct, 30.0 * pct / 100, ("cvi", "hvi", "vvi", "fvi", "gvi"),
+                             rng.random((ns, 5)), rng.random((ns, 5)), rng.random(5),
+                             rng.random(5), [], True, 4)
+
+    def table(n):
+        return [("x", rng.standard_normal(n)), ("name", np.array([f"r{k}" for k in range(n)]))]
+
+    def records(n):
+        return [{"case": f"c{k}", "value": float(v)} for k, v in
+                enumerate(rng.standard_normal(n))]
+
     def pair(save, a, b, ext):
         return lambda p: save(a, p), lambda p: save(b, p), ext
+
+    def csv_pair(save, a, b):
+        return (lambda p: save(a, p, kind="example"), lambda p: save(b, p, kind="example"),
+                ".csv")
 
     return {
         "save": pair(save_model, small, big, ".h5"),
         "save_mat": pair(masst.save_mat, small, big, ".mat"),
         "fr_csv": pair(save_frequency_response, fr_small, fr_big, ".csv"),
         "fr_hdf5": pair(save_frequency_response, fr_small, fr_big, ".h5"),
-        "gvi_csv": (g_small.to_csv, g_big.to_csv, ".csv"),
-        "gvi_hdf5": (g_small.to_hdf5, g_big.to_hdf5, ".h5"),
+        "gvi_csv": pair(save_gvi, g_small, g_big, ".csv"),
+        "gvi_hdf5": pair(save_gvi, g_small, g_big, ".h5"),
+        "nbrev_csv": pair(save_nbrev, nb_small, nb_big, ".csv"),
+        "nbrev_hdf5": pair(save_nbrev, nb_small, nb_big, ".h5"),
+        "harmonics_csv": pair(save_harmonics, harmonics(1), harmonics(30), ".csv"),
+        "harmonics_hdf5": pair(save_harmonics, harmonics(1), harmonics(30), ".h5"),
+        "hub_loads_csv": pair(save_hub_loads, loads_small, loads_big, ".csv"),
+        "hub_loads_hdf5": pair(save_hub_loads, loads_small, loads_big, ".h5"),
+        "population_csv": pair(save_population, pop_small, pop_big, ".csv"),
+        "population_hdf5": pair(save_population, pop_small, pop_big, ".h5"),
+        "band_csv": pair(save_operating_band, band(2), band(60), ".csv"),
+        "table_csv": csv_pair(save_table_csv, table(1), table(400)),
+        "records_csv": csv_pair(save_records_csv, records(1), records(400)),
         "sim_csv": pair(save_simulation, sim_small, sim_big, ".csv"),
         "sim_hdf5": pair(save_simulation, sim_small, sim_big, ".h5"),
         "ts_csv": pair(save_timeseries, ts_small, ts_big, ".csv"),
@@ -99,8 +164,15 @@ def outputs():
 
 
 #: every kind of file output above
-FILE_KINDS = ["save", "save_mat", "fr_csv", "fr_hdf5", "gvi_csv", "gvi_hdf5", "sim_csv",
-              "sim_hdf5", "ts_csv", "ts_hdf5", "modal_csv", "modal_npz", "modal_hdf5", "family"]
+FILE_KINDS = ["save", "save_mat", "fr_csv", "fr_hdf5", "gvi_csv", "gvi_hdf5", "nbrev_csv",
+              "nbrev_hdf5", "harmonics_csv", "harmonics_hdf5", "hub_loads_csv", "hub_loads_hdf5",
+              "population_csv", "population_hdf5", "band_csv", "table_csv", "records_csv",
+              "sim_csv", "sim_hdf5", "ts_csv", "ts_hdf5", "modal_csv", "modal_npz", "modal_hdf5",
+              "family"]
+#: the HDF5 writers that create datasets, and the writers of CSV rows through csv.writer
+HDF5_KINDS = [k for k in FILE_KINDS if k.endswith("hdf5")] + ["save", "family"]
+CSV_ROW_KINDS = ["fr_csv", "gvi_csv", "nbrev_csv", "harmonics_csv", "hub_loads_csv",
+                 "population_csv", "band_csv", "table_csv", "records_csv"]
 
 
 def prepare(tmp_path, outputs, kind):
@@ -233,8 +305,7 @@ def _interrupt_after(calls):
     return hit
 
 
-@pytest.mark.parametrize("kind", ["save", "fr_hdf5", "gvi_hdf5", "sim_hdf5", "ts_hdf5",
-                                  "modal_hdf5", "family"])
+@pytest.mark.parametrize("kind", HDF5_KINDS)
 def test_interrupt_while_writing_datasets(tmp_path, outputs, kind, monkeypatch):
     import h5py
 
@@ -252,7 +323,7 @@ def test_interrupt_while_writing_datasets(tmp_path, outputs, kind, monkeypatch):
     assert_intact(path, before)
 
 
-@pytest.mark.parametrize("kind", ["fr_csv", "gvi_csv"])
+@pytest.mark.parametrize("kind", CSV_ROW_KINDS)
 def test_interrupt_while_writing_csv_rows(tmp_path, outputs, kind, monkeypatch):
     path, before, write_big = prepare(tmp_path, outputs, kind)
     hit = _interrupt_after(5)
@@ -444,7 +515,7 @@ def test_sigkill_while_saving_a_model(tmp_path, outputs, monkeypatch):
 
 
 # -- files MASST-py did not write ----------------------------------------------------------
-@pytest.mark.parametrize("kind", [k for k in FILE_KINDS if not k.startswith("gvi")])
+@pytest.mark.parametrize("kind", FILE_KINDS)
 def test_a_file_masst_did_not_write_is_never_replaced(tmp_path, outputs, kind):
     from masst.io.outputs import OutputExistsError
 

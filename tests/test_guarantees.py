@@ -139,13 +139,16 @@ def test_g6_readers_name_the_file_in_every_error(tmp_path):
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(100))
     from masst.identify import load_block
+    from masst.indices import load_gvi, load_harmonics, load_hub_loads, load_nbrev
     from masst.io import load_frequency_response, load_modal_table, load_timeseries
+    from masst.stability import load_population
     from masst.timedomain import load_simulation
     from masst.trim import load_family
 
     # every load_<kind> of the persistence layer
     for reader in (masst.load, load_family, load_modal_table, load_timeseries, load_simulation,
-                   load_frequency_response, load_block, masst.GVIResult.from_hdf5):
+                   load_frequency_response, load_block, load_gvi, load_nbrev, load_harmonics,
+                   load_hub_loads, load_population):
         with pytest.raises(errors.FileFormatError, match="junk.h5"):
             reader(junk)
     with pytest.raises(FileNotFoundError, match="nothing.h5"):

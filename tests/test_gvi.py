@@ -15,7 +15,6 @@ from masst.errors import (
     ValidationError,
 )
 from masst.indices import (
-    GVIResult,
     GVIWeights,
     WeightBounds,
     cvi,
@@ -23,8 +22,11 @@ from masst.indices import (
     gvi,
     gvi_from_subindices,
     hvi,
+    load_gvi,
+    save_gvi,
     vvi,
 )
+from masst.io.tables import csv_mark
 
 RNG = np.random.default_rng(11)
 F = np.linspace(1.0, 30.0, 59)
@@ -115,9 +117,10 @@ def test_result_views_peaks_and_immutability():
 
 def test_csv_export_reads_back_exactly(tmp_path):
     r = gvi(F, **SIG, bounds=WeightBounds.around(0.25, 0.1), units="m/s^2/N")
-    path = r.to_csv(tmp_path / "gvi.csv")
+    path = save_gvi(r, tmp_path / "gvi.csv")
     lines = path.read_text().splitlines()
-    assert lines[0] == "# MASST-py GVI result" and "units: m/s^2/N" in lines[3]
+    assert lines[0] == csv_mark("gvi") and lines[1] == "# GVI result"
+    assert "units: m/s^2/N" in lines[4]
     rows = list(csv.DictReader(ln for ln in lines if not ln.startswith("#")))
     assert len(rows) == NF
     np.testing.assert_array_equal([float(x["gvi"]) for x in rows], r.gvi)  # repr: exact
@@ -128,14 +131,16 @@ def test_csv_export_reads_back_exactly(tmp_path):
 def test_hdf5_round_trip(tmp_path):
     r = gvi(F, **SIG, bounds=WeightBounds.around(0.25, 0.1), weights=(0.4, 0.2, 0.2, 0.2),
             units="m/s^2/N")
-    back = GVIResult.from_hdf5(r.to_hdf5(tmp_path / "gvi.h5"))
+    back = load_gvi(save_gvi(r, tmp_path / "gvi.h5"))
     for key in ("freq_hz", "cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max", "max_by"):
-        np.testing.assert_array_equal(getattr(back, key), getattr(r, key))
+        np.testing.assert_array_equal(getattr(back, key), getattr(r, key))  # exact
     np.testing.assert_array_equal(back.bounded.upper_weights, r.bounded.upper_weights)
+    for key in ("gvi", "gvi_min", "bounded_max", "bounded_min"):
+        assert back.get(key).tobytes() == r.get(key).tobytes(), key  # bit for bit
     assert back.weights == r.weights and back.bounded.bounds == r.bounded.bounds
     assert (back.units, back.weighting_names, back.c_col) == (r.units, r.weighting_names, 0.5)
     # no bounded set: the file has none either
-    plain = GVIResult.from_hdf5(gvi(F, **SIG).to_hdf5(tmp_path / "plain.h5"))
+    plain = load_gvi(save_gvi(gvi(F, **SIG), tmp_path / "plain.h5"))
     assert plain.bounded is None
 
 
@@ -143,16 +148,27 @@ def test_hdf5_errors(tmp_path):
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as f:
         f.attrs["format"] = "masst-system"
-    with pytest.raises(FileFormatError, match="expected 'masst-gvi'"):
-        GVIResult.from_hdf5(other)
+    with pytest.raises(FileFormatError, match="has format 'masst-system', expected 'masst-gvi'"):
+        load_gvi(other)
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"not hdf5")
     with pytest.raises(FileFormatError, match="not a readable HDF5"):
-        GVIResult.from_hdf5(junk)
+        load_gvi(junk)
     with pytest.raises(FileNotFoundError, match="no such file"):
-        GVIResult.from_hdf5(tmp_path / "none.h5")
+        load_gvi(tmp_path / "none.h5")
     with pytest.raises(FileNotFoundError, match="does not exist"):
-        gvi(F, **SIG).to_csv(tmp_path / "missing_dir" / "x.csv")
+        save_gvi(gvi(F, **SIG), tmp_path / "missing_dir" / "x.csv")
+    with pytest.raises(FileFormatError, match="the CSV layout is an export"):
+        load_gvi(save_gvi(gvi(F, **SIG), tmp_path / "g.csv"))
+    with pytest.raises(ValidationError, match="use a .h5, .hdf5, .csv file name"):
+        save_gvi(gvi(F, **SIG), tmp_path / "g.txt")
+    with pytest.raises(ValidationError, match="save_gvi: expected a GVIResult"):
+        save_gvi("not a result", tmp_path / "g.h5")
+    old = tmp_path / "old.h5"  # the flat layout of format version 1
+    with h5py.File(old, "w") as f:
+        f.attrs["format"], f.attrs["format_version"] = "masst-gvi", 1
+    with pytest.raises(FileFormatError, match="format version 1; this MASST-py reads version 2"):
+        load_gvi(old)
 
 
 def test_gvi_from_subindices_and_its_errors():

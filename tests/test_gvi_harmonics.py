@@ -9,8 +9,11 @@ from masst.indices import (
     apply_load_spectrum,
     gvi,
     harmonic_gvi,
+    load_harmonics,
+    save_harmonics,
     weighting,
 )
+from masst.io.tables import csv_mark
 
 RNG = np.random.default_rng(5)
 ROTOR_HZ = 5.0
@@ -75,12 +78,26 @@ def test_rms_combination_equals_time_domain_rms():
     assert r.combined.gvi[0] == r.combined.cvi[0]
 
 
-def test_to_csv(tmp_path):
+def test_csv_export(tmp_path):
     r = harmonic_gvi(ROTOR_HZ, H, **SIG, bounds=WeightBounds.around(0.25, 0.1))
-    lines = r.to_csv(tmp_path / "harm.csv").read_text().splitlines()
-    assert lines[0].startswith("# MASST-py GVI at rotor harmonics")
+    lines = save_harmonics(r, tmp_path / "harm.csv").read_text().splitlines()
+    assert lines[0] == csv_mark("harmonics")
+    assert lines[1].startswith("# GVI at rotor harmonics")
     assert lines[-1].startswith("rss,nan,")
     assert sum(1 for ln in lines if not ln.startswith("#")) == 1 + H.size + 1
+
+
+def test_hdf5_round_trip_is_exact(tmp_path):
+    r = harmonic_gvi(ROTOR_HZ, H, **SIG, bounds=WeightBounds.around(0.25, 0.1))
+    back = load_harmonics(save_harmonics(r, tmp_path / "harm.h5"))
+    assert back.rotor_hz == r.rotor_hz and back.harmonics.tolist() == r.harmonics.tolist()
+    for part in ("per_harmonic", "combined"):
+        a, b = getattr(back, part), getattr(r, part)
+        for name in b.quantity_names():
+            assert a.get(name).tobytes() == b.get(name).tobytes(), (part, name)
+        assert a.freq_hz.tobytes() == b.freq_hz.tobytes()  # NaN of the combined entry kept
+        assert (a.weights, a.bounded.bounds, a.max_by.tolist()) == \
+            (b.weights, b.bounded.bounds, b.max_by.tolist())
 
 
 @pytest.mark.parametrize("harmonics, match", [

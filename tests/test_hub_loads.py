@@ -5,7 +5,15 @@ import pytest
 import scipy.linalg
 
 from masst.errors import NameLookupError, ValidationError
-from masst.indices import HUB_LOAD_COMPONENTS, HubLoadSet, force_at_offset, load_set_response
+from masst.indices import (
+    HUB_LOAD_COMPONENTS,
+    HubLoadSet,
+    force_at_offset,
+    load_hub_loads,
+    load_set_response,
+    save_hub_loads,
+)
+from masst.io.tables import csv_mark
 from masst.parts.beam_fe import BeamSection, beam_model
 from masst.parts.cbcheck import rigid_body_modes
 from masst.parts.modal import ModalData
@@ -123,9 +131,18 @@ def test_load_set_validation(tmp_path):
     np.testing.assert_array_equal(LOADS.component("Mx"), LOADS.loads[3])
     with pytest.raises(NameLookupError, match="'Mw'.*Mx"):
         LOADS.component("Mw")
-    LOADS.to_csv(tmp_path / "loads.csv")
+    save_hub_loads(LOADS, tmp_path / "loads.csv")
     text = (tmp_path / "loads.csv").read_text()
+    assert text.startswith(csv_mark("hub_loads") + "\n")
     assert "y left" in text and ",N*m," in text and ",N," in text
+    # the real and imaginary columns are the phasors, exactly (repr precision)
+    re_im = np.loadtxt(tmp_path / "loads.csv", delimiter=",", comments="#", skiprows=4,
+                       usecols=(5, 6))
+    np.testing.assert_array_equal(re_im[:, 0] + 1j * re_im[:, 1], LOADS.loads.T.ravel())
+    back = load_hub_loads(save_hub_loads(LOADS, tmp_path / "loads.h5"))
+    assert back.loads.tobytes() == LOADS.loads.tobytes()
+    assert back.harmonics.tolist() == LOADS.harmonics.tolist()
+    assert (back.node, back.description) == (LOADS.node, LOADS.description)
     assert len(HUB_LOAD_COMPONENTS) == 6
 
 

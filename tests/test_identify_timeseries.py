@@ -130,12 +130,12 @@ def test_hdf5_errors(tmp_path):
     p = tmp_path / "bad.h5"
     with h5py.File(p, "w") as f:
         f.attrs["format"] = "something-else"
-    with pytest.raises(FileFormatError, match="'format' is 'something-else'"):
+    with pytest.raises(FileFormatError, match="has format 'something-else', expected 'masst-timeseries'"):
         load_timeseries(p)
     with h5py.File(p, "w") as f:
         f.attrs["format"] = "masst-timeseries"
         f.attrs["format_version"] = 7
-    with pytest.raises(FileFormatError, match="format_version 7 is not supported"):
+    with pytest.raises(FileFormatError, match="has format version 7; this MASST-py reads version 1 of"):
         load_timeseries(p)
     with h5py.File(p, "w") as f:
         f.attrs["format"] = "masst-timeseries"

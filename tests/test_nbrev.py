@@ -10,10 +10,13 @@ from masst.indices import (
     WeightBounds,
     gvi,
     gvi_from_subindices,
+    load_nbrev,
     nbrev,
     nbrev_frequency,
+    save_nbrev,
     with_nbrev,
 )
+from masst.io.tables import csv_mark
 
 RNG = np.random.default_rng(3)
 
@@ -75,11 +78,27 @@ def test_band_statistics_on_a_real_index_curve():
     assert s.get("gvi")[3] == pytest.approx(ref_mean, rel=1e-12)
 
 
-def test_to_csv(tmp_path):
+def test_csv_export(tmp_path):
     r = linear_result(np.linspace(1, 30, 30))
-    path = nbrev(r, 5, 5.0).to_csv(tmp_path / "nbrev.csv")
+    s = nbrev(r, 5, 5.0)
+    path = save_nbrev(s, tmp_path / "nbrev.csv")
     text = path.read_text()
+    assert text.startswith(csv_mark("nbrev") + "\n")
     assert "f0_hz: 25.0" in text and "quantity,value,band_min,band_max,band_mean" in text
+    # read with numpy as documented: the rows are the summary's numbers, exactly (repr)
+    table = np.loadtxt(path, delimiter=",", comments="#", skiprows=7, usecols=(1, 2, 3, 4))
+    np.testing.assert_array_equal(table.T, [s.value, s.band_min, s.band_max, s.band_mean])
+
+
+def test_hdf5_round_trip_is_exact(tmp_path):
+    r = linear_result(np.linspace(1, 30, 30))
+    s = nbrev(r, 5, 5.0)
+    back = load_nbrev(save_nbrev(s, tmp_path / "nbrev.h5"))
+    for key in ("value", "band_min", "band_max", "band_mean"):
+        assert getattr(back, key).tobytes() == getattr(s, key).tobytes()
+    for key in ("n_blades", "rotor_hz", "band", "freq_hz", "band_hz", "names", "max_by",
+                "min_by", "exact", "n_samples", "units", "convention"):
+        assert getattr(back, key) == getattr(s, key), key
 
 
 def test_errors():

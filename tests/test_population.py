@@ -1,6 +1,7 @@
 """Tests of masst.stability.population (studies over many pilots at once)."""
 
 import csv
+import dataclasses
 
 import numpy as np
 import pytest
@@ -9,7 +10,15 @@ from error_bounds import assert_within, critical_gain_routes_bound, gain_margin_
 import masst.library
 from masst import System
 from masst.errors import ValidationError
-from masst.stability import critical_gains, margins, pilot_vehicle_loop, population_study
+from masst.io.tables import csv_mark
+from masst.stability import (
+    critical_gains,
+    load_population,
+    margins,
+    pilot_vehicle_loop,
+    population_study,
+    save_population,
+)
 
 
 def _g_bound(plant, pilot, g):
@@ -90,13 +99,33 @@ def test_percent_pilots_converted(plant):
 def test_csv_output(plant, tmp_path):
     st = population_study(plant, {"a": lag_pilot(0.1)}, [1.0, 2.0], library=False)
     path = tmp_path / "pop.csv"
-    st.to_csv(path)
+    save_population(st, path)
     with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+        assert fh.readline() == csv_mark("population") + "\n"
+        rows = list(csv.DictReader(ln for ln in fh if not ln.startswith("#")))
     assert [r["gear_ratio"] for r in rows] == ["1.0", "2.0"]
     # floats are written with repr (exact round trip): only the computation's bound
     assert_within(float(rows[0]["critical_gear_ratio"]), 8.0,
                   _g_bound(plant, lag_pilot(0.1), 8.0)[0], "critical gear ratio (CSV)")
+    assert [float(r["gain_margin_db"]) for r in rows] == [r.margins.gain_margin_db
+                                                           for r in st.rows]  # repr: exact
+
+
+def test_hdf5_round_trip_is_exact(plant, tmp_path):
+    st = population_study(plant, {"a": lag_pilot(0.1), "b": lag_pilot(0.3)}, [1.0, 2.0],
+                          library=False)
+    back = load_population(save_population(st, tmp_path / "pop.h5"))
+    assert back.gear_ratios == st.gear_ratios and back.skipped == st.skipped
+    # repr of a float is exact (shortest round trip), and equal for NaN
+    assert repr(back.records()) == repr(st.records()) and back.table() == st.table()
+    for a, b in zip(back.rows, st.rows, strict=True):
+        for f in dataclasses.fields(b.margins):
+            x, y = getattr(a.margins, f.name), getattr(b.margins, f.name)
+            if isinstance(y, np.ndarray):
+                assert x.dtype == y.dtype and x.tobytes() == y.tobytes(), f.name
+            else:
+                assert x == y or (x != x and y != y), f.name  # NaN stays NaN
+    assert repr(back.critical) == repr(st.critical)  # CriticalGains, boundaries, poles
 
 
 def test_population_errors(plant):

@@ -64,15 +64,15 @@ def test_foreign_files(tmp_path):
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as f:
         f["x"] = 1
-    with pytest.raises(FileFormatError, match="no 'format' attribute"):
+    with pytest.raises(FileFormatError, match="has format None, expected 'masst-system' or 'masst-structure'"):
         load(other)
     with h5py.File(other, "a") as f:
         f.attrs.update(format="masst-system", format_version=99, name="x", metadata="{}")
-    with pytest.raises(FileFormatError, match="format version 99"):
+    with pytest.raises(FileFormatError, match="has format version 99; this MASST-py reads version 1"):
         load(other)
     with h5py.File(other, "a") as f:
         f.attrs["format_version"] = 1
-    with pytest.raises(FileFormatError, match="damaged or incomplete"):
+    with pytest.raises(FileFormatError, match="other.h5' is damaged or not a complete"):
         load(other)
     with pytest.raises(FileNotFoundError, match="no such file"):
         load(tmp_path / "missing.h5")

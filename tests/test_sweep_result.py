@@ -96,11 +96,11 @@ def test_hdf5_errors(tmp_path):
     other = tmp_path / "other.h5"
     with h5py.File(other, "w") as h5:
         h5.attrs["format"] = "something"
-    with pytest.raises(FileFormatError, match="not a MASST frequency-response file"):
+    with pytest.raises(FileFormatError, match="has format 'something', expected 'masst.FrequencyResponse'"):
         load_frequency_response(other)
     bad = tmp_path / "bad.h5"
     bad.write_text("not hdf5")
-    with pytest.raises(FileFormatError, match="cannot read frequency response"):
+    with pytest.raises(FileFormatError, match="bad.h5' is not a readable HDF5 file"):
         load_frequency_response(bad)
 
 

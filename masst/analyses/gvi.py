@@ -319,21 +319,23 @@ lines = gvi_table
 
 def write_csv(run: GVIRun, folder) -> list[str]:
     """``gvi.csv``, ``nbrev.csv`` and ``harmonics.csv`` (when configured), ``responses.csv``."""
+    from ..indices import save_gvi, save_harmonics, save_hub_loads, save_nbrev, save_operating_band
+
     written = ["gvi.csv"]
-    run.gvi.to_csv(folder / "gvi.csv")
+    save_gvi(run.gvi, folder / "gvi.csv")
     if run.nb_rev is not None:
-        run.nb_rev.to_csv(folder / "nbrev.csv")
+        save_nbrev(run.nb_rev, folder / "nbrev.csv")
         written.append("nbrev.csv")
     if run.harmonic is not None:
-        run.harmonic.to_csv(folder / "harmonics.csv")
+        save_harmonics(run.harmonic, folder / "harmonics.csv")
         written.append("harmonics.csv")
     if run.hub_loads is not None:
-        run.hub_loads.loads.to_csv(folder / "hub_loads.csv")
+        save_hub_loads(run.hub_loads.loads, folder / "hub_loads.csv")
         written.append("hub_loads.csv")
     if run.band is not None:
-        run.band.to_csv(folder / "operating_band.csv")
+        save_operating_band(run.band, folder / "operating_band.csv")
         written.append("operating_band.csv")
-    responses_csv(folder / "responses.csv", run.response, run.shown, run.response.inputs[0])
+    responses_csv(run.response, folder / "responses.csv", run.shown, run.response.inputs[0])
     written.append("responses.csv")
     return written
 
@@ -345,7 +347,7 @@ def write_h5(run: GVIRun, group) -> None:
     for name in res.quantity_names():
         group[f"indices/{name}"] = res.get(name)
     group["indices/max_by"] = np.array(res.max_by, dtype="S")
-    responses_h5(group, run.response, run.shown, run.response.inputs[0])
+    responses_h5(run.response, group, run.shown, run.response.inputs[0])
     if nb is not None:
         group["nbrev/names"] = np.array(nb.names, dtype="S")
         group["nbrev/value"] = nb.value

@@ -143,7 +143,7 @@ def write_csv(modes, folder) -> list[str]:
         ("multiplicity", np.array([m.multiplicity for m in modes])),
         ("oscillatory", np.array([m.oscillatory for m in modes])),
         ("motion", np.array([m.motion for m in modes]))],
-        folder / "modes.csv", ["MASST-py modes of the assembled model"])
+        folder / "modes.csv", ["modes of the assembled model"], kind="modes")
     return ["modes.csv"]
 
 

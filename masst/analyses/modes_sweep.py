@@ -136,7 +136,7 @@ def write_csv(ms: ModesSweep, folder) -> list[str]:
 
     save_table_csv([(f"{ms.parameter}_si", ms.values), ("max_real_1_per_s", ms.max_real),
                     ("min_damping_ratio", ms.min_damping)], folder / "modes_sweep.csv",
-                   [f"MASST-py poles versus {ms.parameter} (SI values)"])
+                   [f"poles versus {ms.parameter} (SI values)"], kind="modes_sweep")
     return ["modes_sweep.csv"]
 
 

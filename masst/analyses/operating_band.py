@@ -77,22 +77,6 @@ class OperatingBand:
         v = self.load_values if load else self.unit_values
         return self.percent[np.argmax(v, axis=0)]
 
-    def to_csv(self, path):
-        """One row per rotor speed; atomically."""
-        from ..io.tables import save_table_csv
-
-        cols = [("rotor_speed_pct", self.percent),
-                ("rotor_speed_rpm", self.rotor_speed_rad_s * 60 / (2 * np.pi)),
-                ("nbrev_hz", self.n_blades * self.rotor_speed_rad_s / (2 * np.pi))]
-        cols += [(f"{n}_per_unit", self.unit_values[:, i]) for i, n in enumerate(self.names)]
-        if self.load_values is not None:
-            cols += [(f"{n}_hub_loads", self.load_values[:, i]) for i, n in enumerate(self.names)]
-        flags = "; ".join(f"{k}/rev: {m.freq_hz:.3f} Hz ({100 * m.damping_ratio:.2f} %)"
-                          for k, m in self.modes_in_band) or "none"
-        return save_table_csv(cols, path, [
-            "MASST-py indices over the rotor-speed band (per_unit: per unit GVI input at "
-            "N_b/rev; hub_loads: under the hub loads, RSS over harmonics, m/s^2)",
-            f"model rebuilt at each speed: {self.rebuilt}", f"modes in the band: {flags}"])
 
 
 def _values(result) -> np.ndarray:

@@ -54,7 +54,7 @@ def lines(result: Responses, asm) -> list[str]:
     return out
 
 
-def responses_csv(path, fr, outputs, inp) -> None:
+def responses_csv(fr, path, outputs, inp) -> None:
     """``freq_hz``, then ``<output>_abs [unit]`` and ``<output>_phase [deg]`` per output."""
     from ..io.tables import save_table_csv
 
@@ -63,10 +63,10 @@ def responses_csv(path, fr, outputs, inp) -> None:
         h = fr.get(n, inp)
         unit = f"{fr.output_units[fr.outputs.index(n)] or '-'}/{fr.input_units[0] or '-'}"
         cols += [(f"{n}_abs [{unit}]", np.abs(h)), (f"{n}_phase [deg]", np.degrees(np.angle(h)))]
-    save_table_csv(cols, path, [f"MASST-py responses per unit {inp}"])
+    save_table_csv(cols, path, [f"responses per unit {inp}"], kind="responses")
 
 
-def responses_h5(group, fr, outputs, inp) -> None:
+def responses_h5(fr, group, outputs, inp) -> None:
     """``freq_hz`` and ``responses/<output>`` (complex) in an open HDF5 group."""
     group["freq_hz"] = fr.freq_hz
     for n in outputs:
@@ -85,13 +85,13 @@ def responses_figure(fr, outputs, inp, nb=None) -> tuple[bytes, str]:
 
 def write_csv(result: Responses, folder) -> list[str]:
     """``responses.csv``."""
-    responses_csv(folder / "responses.csv", result.response, result.shown, result.input)
+    responses_csv(result.response, folder / "responses.csv", result.shown, result.input)
     return ["responses.csv"]
 
 
 def write_h5(result: Responses, group) -> None:
     """``freq_hz`` and ``responses/<output>``."""
-    responses_h5(group, result.response, result.shown, result.input)
+    responses_h5(result.response, group, result.shown, result.input)
 
 
 def html(result: Responses, asm) -> str:

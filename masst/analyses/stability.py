@@ -19,7 +19,8 @@ from ..core.system import System
 if TYPE_CHECKING:
     from ..stability import PopulationStudy
 
-__all__ = ["LoopSpec", "LoopAssessment", "run_stability", "stability_of_model", "stability_table",
+__all__ = ["LoopSpec", "LoopAssessment", "run_stability", "stability_of_model", "loop_blocks",
+           "stability_table",
            "run", "lines", "write_csv", "write_h5", "html", "records"]
 
 
@@ -66,16 +67,22 @@ def _library_block(name: str) -> System:
     return library.get(name)
 
 
+def loop_blocks(model: System, loop: LoopSpec) -> tuple[System, dict[str, System]]:
+    """The plant of ``loop`` (``control`` -> ``measurement`` of ``model``; an input without
+    a unit taken as rad) and its pilot blocks from the library, by name."""
+    plant = model.select(outputs=[loop.measurement], inputs=[loop.control])
+    if not plant.input_units[0]:
+        plant = plant.replace(input_units=["rad"])
+    return plant, {name: _library_block(name) for name in loop.pilots}
+
+
 def stability_of_model(asm, model: System) -> list[LoopAssessment]:
     """:func:`run_stability` on a model already built from ``asm`` (batch studies)."""
     from ..stability import population_study
 
     out = []
     for loop in asm.analysis.loops:
-        plant = model.select(outputs=[loop.measurement], inputs=[loop.control])
-        if not plant.input_units[0]:
-            plant = plant.replace(input_units=["rad"])
-        pilots = {name: _library_block(name) for name in loop.pilots}
+        plant, pilots = loop_blocks(model, loop)
         study = population_study(plant, pilots, loop.gear_ratios, library=False,
                                  control=loop.control, acceleration=loop.measurement)
         out.append(LoopAssessment(loop.name, loop.control, loop.measurement, study, plant,
@@ -115,7 +122,9 @@ def write_csv(rows, folder) -> list[str]:
     """``stability.csv``: :func:`records` of all loops."""
     from ..io.tables import save_records_csv
 
-    save_records_csv(records(rows), folder / "stability.csv")
+    save_records_csv(records(rows), folder / "stability.csv",
+                     ["pilot-vehicle loops: margins per loop, pilot and gear ratio"],
+                     kind="stability")
     return ["stability.csv"]
 
 

@@ -29,6 +29,23 @@ attributes
     One row per loop, pilot and gear ratio: ``loop pilot gear_ratio
     gain_margin_db phase_margin_deg stability_margin stable critical_gear_ratio``;
     attribute ``note``: ``computed`` or why not.
+
+Kept results
+------------
+A case that was, when computed, the best or the worst of its task (the only
+cases that can end up best or worst of the study) also gets
+``DIR/cases/<id>.kept.h5`` (format ``masst-batch-kept``, version 1, sealed,
+written before the case file): what its full report needs, typed
+(:mod:`masst.io.records`), so the summary of a resumed study renders the best
+and worst reports of cases an earlier run computed without building or
+sweeping them again (:func:`save_kept` / :func:`load_kept`). Attributes
+``case_id fingerprint masst_version``; groups ``model`` (the built model,
+:func:`masst.io.store.model_to_group`), ``gvi`` (the
+:class:`~masst.analyses.GVIRun` without its model and load set, which come
+from the model and the case's assembly) and ``stability/<i>`` (each
+:class:`~masst.analyses.LoopAssessment` without its plant and pilots, which
+come from the model and the library). The summary removes the kept results of
+every case but the study's best and worst.
 """
 
 from __future__ import annotations
@@ -48,11 +65,14 @@ import numpy as np
 from .._version import __version__
 from ..io.store import atomic_path
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "StabilityRow", "CaseRecord", "write_case", "case_valid",
-           "read_case", "write_error", "read_error", "case_locks", "log_event", "remove_stale"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "StabilityRow", "CaseRecord", "KeptResults", "write_case",
+           "case_valid", "read_case", "kept_path", "save_kept", "load_kept", "prune_kept",
+           "write_error", "read_error", "case_locks", "log_event", "remove_stale"]
 
 FORMAT = "masst-batch-case"
 FORMAT_VERSION = 1
+KEPT_FORMAT = "masst-batch-kept"
+_KEPT_SUFFIX = ".kept.h5"
 _STAB_FIELDS = ("gear_ratio", "gain_margin_db", "phase_margin_deg", "stability_margin",
                 "critical_gear_ratio")
 
@@ -200,6 +220,126 @@ def read_case(path: Path) -> CaseRecord:
                                                           g["stable"][()], strict=True)))
         return CaseRecord(str(f.attrs["case_id"]), json.loads(f.attrs["labels"]), metric, peaks,
                           rows, str(g.attrs.get("note", "")), str(f.attrs["units"]))
+
+
+@dataclass(frozen=True, eq=False)
+class KeptResults:
+    """What a case's full report needs, read back from its kept results.
+
+    Attributes
+    ----------
+    case_id : str
+    assembly : Assembly
+        The case's assembly (:meth:`Study.case_assembly`, nothing built).
+    model : System
+    given : dict
+        Analysis name -> result (``gvi``, and ``stability`` when computed), for
+        :func:`masst.analyses.run_analyses`.
+    """
+
+    case_id: str
+    assembly: object
+    model: object
+    given: dict
+
+
+def kept_path(cases_dir: Path, case_id: str) -> Path:
+    """``cases_dir/<case_id>.kept.h5``."""
+    return Path(cases_dir) / f"{case_id}{_KEPT_SUFFIX}"
+
+
+def _kept_types():
+    from ..analyses import GVIRun, LoopAssessment, ModeRow
+    from ..analyses.operating_band import OperatingBand
+    from ..indices import HarmonicGVIResult, NbRevSummary
+    from ..indices.files import GVI_TYPES
+    from ..stability.files import POPULATION_TYPES
+    from ..sweep import FrequencyResponse
+
+    return (GVIRun, LoopAssessment, FrequencyResponse, NbRevSummary, HarmonicGVIResult,
+            OperatingBand, ModeRow, *GVI_TYPES, *POPULATION_TYPES)
+
+
+def save_kept(path: Path, *, study, case, model, results: dict) -> Path:
+    """Write the kept results of ``case`` (see the module's layout), sealed and atomically.
+
+    ``results``: analysis name -> result, as :func:`masst.analyses.run_analyses` gave them
+    on ``model``; ``gvi`` and ``stability`` are kept (the others are computed from the
+    model without a build or a sweep).
+    """
+    import dataclasses
+
+    from ..io.h5safe import write_h5
+    from ..io.records import write_record
+    from ..io.store import model_to_group
+
+    with write_h5(path) as f:
+        a = f.attrs
+        a["format"], a["format_version"] = KEPT_FORMAT, 1
+        a["case_id"], a["fingerprint"], a["masst_version"] = case.id, study.fingerprint, \
+            __version__
+        model_to_group(model, f.create_group("model"))
+        if "gvi" in results:
+            write_record(dataclasses.replace(results["gvi"], model=None, hub_loads=None),
+                         f.create_group("gvi"))
+        if "stability" in results:
+            g = f.create_group("stability")
+            g.attrs["n"] = len(results["stability"])
+            for i, loop in enumerate(results["stability"]):
+                write_record(dataclasses.replace(loop, plant=None, pilots=None),
+                             g.create_group(str(i)))
+    return Path(path)
+
+
+def load_kept(path: Path, study, case) -> KeptResults | None:
+    """The kept results of ``case`` under the study's fingerprint, or None.
+
+    None when the file is missing, damaged, of another case or of another
+    fingerprint: the summary then computes the case's report again.
+    """
+    import dataclasses
+
+    from ..analyses.stability import loop_blocks
+    from ..errors import FileFormatError
+    from ..io.h5safe import read_h5
+    from ..io.records import read_record
+    from ..io.store import model_from_group
+
+    path = Path(path)
+    if not path.is_file():
+        return None
+    asm = study.case_assembly(case)
+    try:
+        with read_h5(path, KEPT_FORMAT, "kept case results") as f:
+            if f.attrs["case_id"] != case.id or f.attrs["fingerprint"] != study.fingerprint:
+                return None
+            types = _kept_types()
+            model = model_from_group(f["model"], repr(str(path)))
+            given = {}
+            if "gvi" in f:
+                spec = asm.analysis.gvi
+                given["gvi"] = dataclasses.replace(read_record(f["gvi"], types), model=model,
+                                                   hub_loads=spec.hub_loads if spec else None)
+            if "stability" in f:
+                g = f["stability"]
+                loops = []
+                for i, spec in zip(range(int(g.attrs["n"])), asm.analysis.loops, strict=True):
+                    plant, pilots = loop_blocks(model, spec)
+                    loops.append(dataclasses.replace(read_record(g[str(i)], types), plant=plant,
+                                                     pilots=pilots))
+                given["stability"] = loops
+    except (FileFormatError, FileNotFoundError, ValueError):
+        return None
+    return KeptResults(case.id, asm, model, given)
+
+
+def prune_kept(cases_dir: Path, keep: set[str]) -> None:
+    """Remove the kept results of every case not in ``keep`` (the study's best and worst:
+    no other case can become either as the study goes on)."""
+    for p in Path(cases_dir).glob(f"*{_KEPT_SUFFIX}"):
+        if p.name[:-len(_KEPT_SUFFIX)] not in keep:
+            with contextlib.suppress(OSError):
+                p.unlink()
 
 
 def write_error(path: Path, case, exc: BaseException) -> None:

@@ -427,9 +427,13 @@ def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None) -> None:
                     loops = results.results.get("stability")
                     rows, note = stability_rows(asm, model, loops) if job.stability \
                         else ((), "disabled")
-                    if kept is not None:
-                        kept.offer(KeptCase(c.id, (case_metric(run, kept.rank_by), c.index),
-                                            asm, model, dict(results.results)))
+                    if kept is not None and kept.offer(KeptCase(
+                            c.id, (case_metric(run, kept.rank_by), c.index), asm, model,
+                            dict(results.results))):
+                        # the task's best or worst so far: the only cases that can be the
+                        # study's; kept on disk for the summary of a resumed study
+                        cs.save_kept(cs.kept_path(out / "cases", c.id), study=study, case=c,
+                                     model=model, results=results.results)
                     cs.write_case(out / "cases" / f"{c.id}.h5", study=study, case=c, run=run,
                                   stability_rows=rows, stability_note=note)
                 except Exception as exc:  # recorded per case; the study goes on
@@ -501,14 +505,17 @@ class _Kept:
         self.worst: KeptCase | None = None
         self.lock = threading.Lock()
 
-    def offer(self, kept: KeptCase) -> None:
+    def offer(self, kept: KeptCase) -> bool:
+        """Keep ``kept`` if it is the best or the worst so far; whether it is."""
         if not np.isfinite(kept.key[0]):
-            return
+            return False
         with self.lock:
+            taken = False
             if self.best is None or kept.key < self.best.key:
-                self.best = kept
+                self.best, taken = kept, True
             if self.worst is None or kept.key > self.worst.key:
-                self.worst = kept
+                self.worst, taken = kept, True
+            return taken
 
     def get(self, case_id: str) -> KeptCase | None:
         for k in (self.best, self.worst):

@@ -108,29 +108,28 @@ def collect(study, out_dir) -> StudySummary:
 
 def write_tables(summary: StudySummary, out_dir) -> None:
     """``summary.csv``, ``summary.h5`` and ``failures.csv`` (atomically)."""
-    import csv
-
     import h5py
+
+    from ..io.tables import save_records_csv
 
     out = Path(out_dir)
     axes = list(summary.labels)
-    with atomic_path(out / "summary.csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
-        fh.write(f"# MASST-py batch summary: indices at {summary.metric_kind} "
-                 f"[{summary.units or '-'}] and their peaks over the sweep\n")
-        w = csv.writer(fh)
-        w.writerow(["case_id", "status", *axes, *METRICS, *(f"peak_{m}" for m in METRICS)])
-        for i, cid in enumerate(summary.case_ids):
-            w.writerow([cid, summary.status[i], *(summary.labels[a][i] for a in axes),
-                        *(repr(float(v)) for v in summary.metric[i]),
-                        *(repr(float(v)) for v in summary.peaks[i])])
-    with atomic_path(out / "failures.csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(["case_id", *axes, "error", "message"])
-        for i, cid in enumerate(summary.case_ids):
-            if cid in summary.errors:
-                e = summary.errors[cid]
-                w.writerow([cid, *(summary.labels[a][i] for a in axes), e.get("error", ""),
-                            e.get("message", "")])
+    rows = [{"case_id": cid, "status": summary.status[i],
+             **{a: summary.labels[a][i] for a in axes},
+             **{m: float(v) for m, v in zip(METRICS, summary.metric[i], strict=True)},
+             **{f"peak_{m}": float(v) for m, v in zip(METRICS, summary.peaks[i], strict=True)}}
+            for i, cid in enumerate(summary.case_ids)]
+    names = ["case_id", "status", *axes, *METRICS, *(f"peak_{m}" for m in METRICS)]
+    # the study folder is the study's own (checked by the runner): its tables are replaced
+    save_records_csv(rows, out / "summary.csv", [
+        f"batch summary: indices at {summary.metric_kind} [{summary.units or '-'}] and their "
+        f"peaks over the sweep"], kind="batch_summary", empty_header=names, force=True)
+    failures = [{"case_id": cid, **{a: summary.labels[a][i] for a in axes},
+                 "error": summary.errors[cid].get("error", ""),
+                 "message": summary.errors[cid].get("message", "")}
+                for i, cid in enumerate(summary.case_ids) if cid in summary.errors]
+    save_records_csv(failures, out / "failures.csv", kind="batch_failures",
+                     empty_header=["case_id", *axes, "error", "message"], force=True)
     str_t = h5py.string_dtype("utf-8")
     with atomic_path(out / "summary.h5") as tmp, h5py.File(tmp, "w") as f:
         f.attrs["format"], f.attrs["format_version"] = "masst-batch-summary", 1
@@ -231,8 +230,11 @@ def write_index(study, summary: StudySummary, out_dir, kept=None) -> Path:
     computed by this run, or None: the reports reuse its model and results and
     build or sweep nothing again, whichever thread, worker process or cluster
     worker computed it (the tasks hand their best and worst cases back). A best or
-    worst case computed by an earlier run (``--resume``) is computed again for its
-    report.
+    worst case computed by an earlier run (``--resume``) is read back from its kept
+    results (:func:`masst.batch.case_store.load_kept`): nothing is built or swept
+    either. Only a case without them (an earlier run without reports, or a damaged
+    file) is computed again for its report. The kept results of the other cases are
+    removed.
     """
     from ..analyses import run_analyses
     from ..report.html import img, page_head, table, write_report
@@ -255,6 +257,8 @@ def write_index(study, summary: StudySummary, out_dir, kept=None) -> Path:
         for sub, k in (("best", rank[0]), ("worst", rank[-1])):
             case = study.cases[int(k)]
             found = kept(case.id) if kept is not None else None
+            if found is None:
+                found = cs.load_kept(cs.kept_path(out / "cases", case.id), study, case)
             if found is not None:
                 results = run_analyses(found.assembly, dict(case.parameters), model=found.model,
                                        given=found.given)
@@ -262,6 +266,8 @@ def write_index(study, summary: StudySummary, out_dir, kept=None) -> Path:
                 results = run_analyses(study.case_assembly(case), dict(case.parameters))
             write_report(results, out / sub)
             links.append(f"<a href='{sub}/index.html'>{sub} case {case.id}</a>")
+    if len(rank):  # no other case can become the best or the worst as the study goes on
+        cs.prune_kept(out / "cases", {summary.case_ids[rank[0]], summary.case_ids[rank[-1]]})
     if links:
         parts.append("<p>Full reports: " + ", ".join(links) + ".</p>")
     parts.append(f"<h2>Ranking by {study.rank_by.upper()} at {summary.metric_kind}</h2>")

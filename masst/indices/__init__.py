@@ -12,6 +12,17 @@ See ``docs/indices.md``.
 from .caution_zone import CAUTION_ZONE_8H, CAUTION_ZONE_VDV, caution_zone, caution_zone_figure
 from .contributions import GVIWeights, WeightBounds
 from .envelope import Envelope, bounded_envelope, simplex_envelope
+from .files import (
+    load_gvi,
+    load_harmonics,
+    load_hub_loads,
+    load_nbrev,
+    save_gvi,
+    save_harmonics,
+    save_hub_loads,
+    save_nbrev,
+    save_operating_band,
+)
 from .gvi import GVIResult, IndexPeaks, gvi, gvi_from_subindices
 from .gvi_time import gvi_from_time
 from .harmonics import HarmonicGVIResult, apply_load_spectrum, harmonic_gvi
@@ -47,6 +58,8 @@ __all__ = [
     "weighting", "weighting_system", "weighting_parameters", "weighting_names",
     "WeightingParameters", "TabulatedWeighting", "ISO_WEIGHTINGS", "WEYE",
     "cvi", "hvi", "vvi", "fvi", "IndexWeightings", "SUBINDEX_NAMES", "DIRECTION_FACTORS",
+    "save_gvi", "load_gvi", "save_nbrev", "load_nbrev", "save_harmonics", "load_harmonics",
+    "save_hub_loads", "load_hub_loads", "save_operating_band",
     "gvi", "gvi_from_subindices", "GVIResult", "IndexPeaks", "GVIWeights", "WeightBounds",
     "Envelope", "simplex_envelope", "bounded_envelope",
     "nbrev", "nbrev_frequency", "with_nbrev", "NbRevSummary",

@@ -21,15 +21,12 @@ import dataclasses
 
 import numpy as np
 
-from ..errors import DimensionError, FileFormatError, MasstError, ValidationError, unknown_name
-from ..io import tables as _tables
+from ..errors import DimensionError, ValidationError, unknown_name
 from .contributions import GVIWeights, WeightBounds
 from .envelope import Envelope, bounded_envelope, simplex_envelope
 from .subindices import SUBINDEX_NAMES, IndexWeightings, as_freq, convention_factor, cvi, fvi, hvi, vvi
 
 __all__ = ["GVIResult", "IndexPeaks", "gvi", "gvi_from_subindices"]
-
-_FORMAT = "masst-gvi"
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -156,92 +153,6 @@ class GVIResult:
         return IndexPeaks(names, self.freq_hz[idx],
                           np.array([c[i] for c, i in zip(curves, idx, strict=True)]))
 
-    # -- export --------------------------------------------------------------------------
-    def _header(self) -> list[str]:
-        w = ", ".join(f"{k}={v:g}" for k, v in zip(SUBINDEX_NAMES, self.weights.as_array(),
-                                                    strict=True))
-        lines = ["MASST-py GVI result", f"weights: {w}", f"convention: {self.convention}",
-                 f"units: {self.units or 'unspecified'}", f"multi_axis_cvi: {self.multi_axis_cvi}"]
-        if self.c_col is not None:
-            lines.append(f"grip weights: c_col={self.c_col:g}, c_cyc={self.c_cyc:g}")
-        if self.absent:
-            lines.append(f"absent (no signals, zero weight; zero here): {', '.join(self.absent)}")
-        if self.weighting_names:
-            lines.append("weightings (seat_z, seat_xy, hand, eye, foot): "
-                         + ", ".join(self.weighting_names))
-        if self.bounded is not None:
-            lines.append(f"weight bounds: lower={self.bounded.bounds.lower}, "
-                         f"upper={self.bounded.bounds.upper}")
-        return lines
-
-    def to_csv(self, path) -> object:
-        """Write one row per frequency (``#`` header lines with the settings), atomically.
-
-        Columns: ``freq_hz cvi hvi vvi fvi gvi gvi_max gvi_min max_by min_by`` and, with a
-        bounded weight set, ``bounded_max bounded_min bounded_max_by bounded_min_by``.
-        Returns the path.
-        """
-        cols = [(k, self.get(k)) for k in ("cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max",
-                                           "gvi_min")]
-        cols = [("freq_hz", self.freq_hz)] + cols + [("max_by", self.max_by),
-                                                     ("min_by", self.min_by)]
-        if self.bounded is not None:
-            cols += [("bounded_max", self.bounded.upper), ("bounded_min", self.bounded.lower),
-                     ("bounded_max_by", self.bounded.upper_by),
-                     ("bounded_min_by", self.bounded.lower_by)]
-        return _tables.save_table_csv(cols, path, self._header())
-
-    def to_hdf5(self, path) -> object:
-        """Write every array and setting to HDF5 (format ``masst-gvi`` v1), atomically."""
-        attrs = {"weights": self.weights.as_array().tolist(), "convention": self.convention,
-                 "units": self.units, "multi_axis_cvi": self.multi_axis_cvi,
-                 "c_col": self.c_col, "c_cyc": self.c_cyc,
-                 "weighting_names": list(self.weighting_names),
-                 "envelope_method": self.envelope.method, "absent": list(self.absent)}
-        arrays = {k: getattr(self, k) for k in ("freq_hz", "cvi", "hvi", "vvi", "fvi", "gvi")}
-        arrays.update(gvi_max=self.gvi_max, gvi_min=self.gvi_min, max_by=self.max_by,
-                      min_by=self.min_by)
-        if self.bounded is not None:
-            b = self.bounded
-            attrs.update(bounds_lower=list(b.bounds.lower), bounds_upper=list(b.bounds.upper),
-                         bounded_method=b.method)
-            arrays.update(bounded_max=b.upper, bounded_min=b.lower,
-                          bounded_max_weights=b.upper_weights,
-                          bounded_min_weights=b.lower_weights, bounded_max_by=b.upper_by,
-                          bounded_min_by=b.lower_by)
-        return _tables.save_table_h5(arrays, path, _FORMAT, attrs)
-
-    @classmethod
-    def from_hdf5(cls, path) -> GVIResult:
-        """Read a file written by :meth:`to_hdf5`.
-
-        Raises
-        ------
-        FileNotFoundError, FileFormatError
-        """
-        attrs, a = _tables.load_table_h5(path, _FORMAT)
-        try:
-            absent = tuple(attrs.get("absent", ()))
-            env = simplex_envelope(np.vstack([a["cvi"], a["hvi"], a["vvi"], a["fvi"]]),
-                                   [n not in absent for n in SUBINDEX_NAMES])
-            bounded = None
-            if "bounded_max" in a:
-                bounded = Envelope(a["bounded_max"], a["bounded_min"], a["bounded_max_weights"],
-                                   a["bounded_min_weights"], a["bounded_max_by"],
-                                   a["bounded_min_by"],
-                                   WeightBounds(tuple(attrs["bounds_lower"]),
-                                                tuple(attrs["bounds_upper"])),
-                                   attrs["bounded_method"])
-            return cls(a["freq_hz"], a["cvi"], a["hvi"], a["vvi"], a["fvi"], a["gvi"],
-                       GVIWeights(*attrs["weights"]), env, bounded, attrs["convention"],
-                       attrs["units"], attrs["multi_axis_cvi"], attrs["c_col"], attrs["c_cyc"],
-                       tuple(attrs["weighting_names"]), absent)
-        except MasstError as exc:
-            raise FileFormatError(f"{str(path)!r}: {exc}") from None
-        except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
-            # a dataset or setting missing or of the wrong kind
-            raise FileFormatError(f"{str(path)!r} is not a complete {_FORMAT} file "
-                                  f"({type(exc).__name__}: {exc})") from None
 
 
 def gvi_from_subindices(freq_hz, cvi, hvi, vvi, fvi, *, weights=None,

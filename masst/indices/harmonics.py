@@ -32,7 +32,6 @@ import numpy as np
 
 from ..errors import DimensionError, NonFiniteError, ValidationError
 from ..harmonic_numbers import as_harmonics
-from ..io import tables as _tables
 from .contributions import WeightBounds
 from .gvi import GVIResult, gvi, gvi_from_subindices
 
@@ -92,20 +91,6 @@ class HarmonicGVIResult:
     per_harmonic: GVIResult
     combined: GVIResult
 
-    def to_csv(self, path):
-        """Per-harmonic rows and a final ``rss`` row; ``#`` header; atomically."""
-        p, c = self.per_harmonic, self.combined
-        names = ("cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max", "gvi_min")
-        if p.bounded is not None:
-            names += ("bounded_max", "bounded_min")
-        cols = [("harmonic", np.append(self.harmonics.astype(str), "rss")),
-                ("freq_hz", np.append(p.freq_hz, np.nan))]
-        cols += [(n, np.append(p.get(n), c.get(n))) for n in names]
-        cols += [("max_by", np.append(p.max_by, c.max_by)),
-                 ("min_by", np.append(p.min_by, c.min_by))]
-        header = p._header()[1:]
-        return _tables.save_table_csv(cols, path, [f"MASST-py GVI at rotor harmonics, rotor_hz: "
-                                                   f"{self.rotor_hz!r}", *header])
 
 
 def _combine(per: GVIResult) -> GVIResult:

@@ -31,7 +31,6 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import DimensionError, NonFiniteError, ValidationError, unknown_name
-from ..io import tables as _tables
 from .harmonics import apply_load_spectrum, as_harmonics
 
 __all__ = ["HUB_LOAD_COMPONENTS", "HUB_LOAD_UNITS", "HubLoadSet", "force_at_offset",
@@ -175,26 +174,6 @@ class HubLoadSet:
         return HubLoadSet(self.harmonics, np.vstack([F, M]), node=self.node,
                           description=self.description)
 
-    def to_csv(self, path):
-        """One row per harmonic and component: amplitude, unit, phase (deg); atomically."""
-        rows_h, rows_c, amp, unit, phase, re, im = [], [], [], [], [], [], []
-        for j, k in enumerate(self.harmonics):
-            for i, name in enumerate(HUB_LOAD_COMPONENTS):
-                v = self.loads[i, j]
-                rows_h.append(str(k))
-                rows_c.append(name)
-                amp.append(abs(v))
-                unit.append(HUB_LOAD_UNITS[i])
-                phase.append(np.degrees(np.angle(v)))
-                re.append(v.real)
-                im.append(v.imag)
-        return _tables.save_table_csv(
-            [("harmonic", np.array(rows_h)), ("component", np.array(rows_c)),
-             ("amplitude", np.array(amp)), ("unit", np.array(unit)),
-             ("phase_deg", np.array(phase)), ("real", np.array(re)), ("imag", np.array(im))],
-            path, [f"MASST-py blocked hub loads at node {self.node!r} (global axes x forward, "
-                   f"y left, z up; moments about the node); phasor f(t) = Re(F exp(i k Omega t))",
-                   f"description: {self.description or '-'}"])
 
 
 def load_set_response(response, loads: HubLoadSet) -> np.ndarray:

@@ -24,7 +24,6 @@ import math
 import numpy as np
 
 from ..errors import OutOfRangeError, ValidationError, unknown_name
-from ..io import tables as _tables
 from .gvi import GVIResult, gvi_from_subindices
 from .subindices import SUBINDEX_NAMES, as_freq
 
@@ -121,19 +120,6 @@ class NbRevSummary:
         return (float(self.value[i]), float(self.band_min[i]), float(self.band_max[i]),
                 float(self.band_mean[i]))
 
-    def to_csv(self, path):
-        """One row per quantity (value, band min/max/mean), ``#`` header, atomically."""
-        header = ["MASST-py N_b/rev summary",
-                  f"n_blades: {self.n_blades}, rotor_hz: {self.rotor_hz!r}, "
-                  f"f0_hz: {self.freq_hz!r}",
-                  f"band: +-{100 * self.band:g} % = {self.band_hz[0]!r}..{self.band_hz[1]!r} Hz",
-                  f"envelope at f0: max by {self.max_by}, min by {self.min_by}",
-                  f"exact: {self.exact}, convention: {self.convention}, "
-                  f"units: {self.units or 'unspecified'}"]
-        return _tables.save_table_csv([
-            ("quantity", np.array(self.names)), ("value", self.value),
-            ("band_min", self.band_min), ("band_max", self.band_max),
-            ("band_mean", self.band_mean)], path, header)
 
 
 def nbrev(result: GVIResult, n_blades: int, rotor_hz: float, band: float = 0.05) -> NbRevSummary:

@@ -13,13 +13,16 @@ and ``load_<kind>(path)``: every write is atomic (:mod:`.atomic`, HDF5 sealed by
   :mod:`.timeseries`;
 - modal tables (``ModalData``): ``save_modal_table`` / ``load_modal_table`` in
   :mod:`.modal_tables`;
-- tables of results: ``save_table_csv``, ``save_records_csv``, ``save_table_h5`` /
-  ``load_table_h5`` in :mod:`.tables` (the index results' ``to_csv``/``to_hdf5`` go
-  through them).
+- the CSV table writers every table goes through, ``save_table_csv`` and
+  ``save_records_csv`` in :mod:`.tables` (first line ``# MASST-py <version> <kind>``),
+  and the typed-record layout of results in HDF5 (:mod:`.records`).
 
 Kinds whose classes are built on this package keep their pair beside the class:
 ``masst.timedomain.save_simulation``/``load_simulation``,
-``masst.trim.save_family``/``load_family``, ``masst.identify.save_block``/``load_block``.
+``masst.trim.save_family``/``load_family``, ``masst.identify.save_block``/``load_block``,
+the index results (``masst.indices.save_gvi``/``load_gvi``, ``save_nbrev``, ``save_harmonics``,
+``save_hub_loads``, ``save_operating_band``) and population studies
+(``masst.stability.save_population``/``load_population``).
 Other programs' formats are read and written by ``read_<format>_<kind>`` /
 ``write_<format>_<kind>`` (:mod:`.nastran`, :mod:`.uff`), and a comprehensive code's
 rotor matrices by ``read_rotor_matrices`` / ``write_rotor_matrices``
@@ -33,8 +36,7 @@ _NAMES = {
     "load_frequency_response": "frequency_response",
     "save_timeseries": "timeseries", "load_timeseries": "timeseries",
     "save_modal_table": "modal_tables", "load_modal_table": "modal_tables",
-    "save_table_csv": "tables", "save_records_csv": "tables", "save_table_h5": "tables",
-    "load_table_h5": "tables", "atomic_path": "atomic",
+    "save_table_csv": "tables", "save_records_csv": "tables", "atomic_path": "atomic",
     "read_rotor_matrices": "rotor_matrices", "write_rotor_matrices": "rotor_matrices",
 }
 

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FileFormatError, MasstError, ValidationError
+from ..errors import FileFormatError, ValidationError
 from ..sweep.result import FrequencyResponse
 from .atomic import atomic_path
-from .h5safe import guard_h5, require_intact, write_h5
+from .h5safe import read_h5, write_h5
 from .outputs import check_output_file
 
 __all__ = ["save_frequency_response", "load_frequency_response", "FRF_FORMAT"]
@@ -120,35 +120,13 @@ def load_frequency_response(path: str | os.PathLike) -> FrequencyResponse:
     FileFormatError
         Not a MASST-py frequency-response file, or damaged; the message names the file.
     """
-    import h5py
-
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such file: {str(path)!r}")
     if path.suffix.lower() == ".csv":
         raise FileFormatError(f"{str(path)!r}: the CSV layout is an export; load the .h5 file")
-    state = guard_h5(path, f"frequency-response file {str(path)!r}")
-    try:
-        with h5py.File(path, "r") as h5:
-            fmt = h5.attrs.get("format")
-            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
-            if fmt != FRF_FORMAT:
-                raise FileFormatError(f"{str(path)!r} is not a MASST frequency-response file "
-                                      f"(format attribute {fmt!r})")
-            names = {k: [x.decode() if isinstance(x, bytes) else str(x) for x in h5[k][()]]
-                     for k in _NAMES}
-            result = FrequencyResponse(h5["freq_hz"][()], h5["response"][()],
-                                       method=str(h5.attrs["method"]),
-                                       system_name=str(h5.attrs["system_name"]),
-                                       at_pole=h5["at_pole"][()], **names)
-    except FileFormatError:
-        raise
-    except MasstError as exc:  # arrays of inconsistent shapes
-        raise FileFormatError(f"{str(path)!r}: {exc}") from None
-    except (OSError, KeyError, ValueError, TypeError, RuntimeError, AttributeError,
-            IndexError, UnicodeDecodeError) as exc:
-        # what h5py raises for missing, mistyped or damaged objects
-        raise FileFormatError(f"cannot read frequency response from {str(path)!r} (damaged "
-                              f"or incomplete): {exc}") from None
-    require_intact(state, path)
-    return result
+    with read_h5(path, FRF_FORMAT, "frequency-response") as h5:
+        names = {k: [x.decode() if isinstance(x, bytes) else str(x) for x in h5[k][()]]
+                 for k in _NAMES}
+        return FrequencyResponse(h5["freq_hz"][()], h5["response"][()],
+                                 method=str(h5.attrs["method"]),
+                                 system_name=str(h5.attrs["system_name"]),
+                                 at_pole=h5["at_pole"][()], **names)

@@ -43,10 +43,10 @@ import time
 import warnings
 from pathlib import Path
 
-from ..errors import FileFormatError
+from ..errors import FileFormatError, MasstError
 from .atomic import atomic_path
 
-__all__ = ["write_h5", "seal_h5", "seal_state", "guard_h5", "require_intact",
+__all__ = ["write_h5", "read_h5", "seal_h5", "seal_state", "guard_h5", "require_intact",
            "USERBLOCK_SIZE", "PROBE_TIME_S"]
 
 #: Size of the user block holding the seal (a power of two >= 512, as HDF5 requires).
@@ -270,3 +270,103 @@ def require_intact(state: str, path: str | os.PathLike) -> None:
             f"{str(path)!r} is damaged: its contents changed after MASST-py wrote it (the "
             f"SHA-256 of the file differs from its seal); if it was edited on purpose, "
             f"re-seal it with masst.io.h5safe.seal_h5")
+
+
+#: What h5py and numpy raise on missing, mistyped or damaged objects of a file.
+_READ_ERRORS = (KeyError, IndexError, TypeError, ValueError, OSError, RuntimeError,
+                AttributeError, OverflowError, UnicodeDecodeError)
+
+
+def _text(value):
+    return value.decode("utf-8", "replace") if isinstance(value, bytes) else value
+
+
+@contextlib.contextmanager
+def read_h5(path: str | os.PathLike, formats, what: str, *, version: int = 1, oldest: int = 1,
+            keep: tuple[type[BaseException], ...] = ()):
+    """Yield an ``h5py.File`` of a MASST-py layout, checked; every read error names the file.
+
+    The one read preamble of the MASST-py HDF5 readers: :func:`guard_h5` (hang
+    and crash protection), open, check the ``format`` attribute (one of
+    ``formats``) and ``format_version`` (an integer from ``oldest`` to ``version``), map
+    what h5py raises inside the block to :class:`~masst.errors.FileFormatError`,
+    and :func:`require_intact` once the block has read the file.
+
+    Parameters
+    ----------
+    path : path-like
+    formats : str or tuple of str
+        The layouts accepted (the ``format`` attribute).
+    what : str
+        What the file holds, for messages (``"frequency response"``).
+    version, oldest : int
+        The newest and the oldest ``format_version`` this reader knows.
+    keep : tuple of exception types
+        MASST-py errors raised in the block that pass unchanged (e.g. ``UnitError``
+        naming a channel); any other :class:`~masst.errors.MasstError` is re-raised as
+        ``FileFormatError`` with the path.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    FileFormatError
+        Not HDF5, another layout, a newer version, damaged (the seal or the
+        structure), or data the block could not read.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x.h5"
+    >>> with write_h5(p) as f:
+    ...     f.attrs["format"], f.attrs["format_version"] = "masst-example", 1
+    ...     f["x"] = [1.0, 2.0]
+    >>> with read_h5(p, "masst-example", "example") as f:
+    ...     f["x"][()].tolist()
+    [1.0, 2.0]
+    >>> with read_h5(p, "masst-other", "other") as f:
+    ...     pass
+    Traceback (most recent call last):
+    ...
+    masst.errors.FileFormatError: '...x.h5' has format 'masst-example', expected 'masst-other'
+    """
+    import h5py
+    from numpy.exceptions import ComplexWarning
+
+    path = Path(path)
+    formats = (formats,) if isinstance(formats, str) else tuple(formats)
+    if not path.exists():
+        raise FileNotFoundError(f"no such file: {str(path)!r}")
+    state = guard_h5(path, f"{what} file {str(path)!r}")
+    try:
+        f = h5py.File(path, "r")
+    except (OSError, RuntimeError, ValueError) as exc:
+        raise FileFormatError(f"{str(path)!r} is not a readable HDF5 file: {exc}") from None
+    expected = " or ".join(repr(x) for x in formats)
+    try:
+        # complex data where the class wants real numbers: an error, not a silent cast
+        with f, warnings.catch_warnings():
+            warnings.simplefilter("error", ComplexWarning)
+            found = _text(f.attrs.get("format"))
+            if found not in formats:
+                raise FileFormatError(f"{str(path)!r} has format {found!r}, expected {expected}")
+            found_version = f.attrs.get("format_version")
+            found_version = found_version.item() if hasattr(found_version, "item") \
+                else found_version
+            if isinstance(found_version, bool) or not isinstance(found_version, int) \
+                    or not oldest <= found_version <= version:
+                known = f"version {version}" if oldest == version else \
+                    f"versions {oldest} to {version}"
+                raise FileFormatError(f"{str(path)!r} has format version {found_version!r}; this "
+                                      f"MASST-py reads {known} of {found!r}")
+            yield f
+    except FileFormatError:
+        raise
+    except keep:
+        raise
+    except MasstError as exc:  # a constructor's check on arrays of the file
+        raise FileFormatError(f"{str(path)!r}: {exc}") from None
+    except (*_READ_ERRORS, ComplexWarning) as exc:
+        raise FileFormatError(f"{str(path)!r} is damaged or not a complete {expected} file "
+                              f"({type(exc).__name__}: {exc})") from None
+    require_intact(state, path)

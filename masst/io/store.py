@@ -27,10 +27,11 @@ import numpy as np
 
 from ..core.structure import Structure
 from ..core.system import System
-from ..errors import FileFormatError, MasstError, ValidationError
+from ..errors import FileFormatError, ValidationError
 from .atomic import atomic_path, default_mode  # noqa: F401 (re-exported)
 
-__all__ = ["save_model", "load_model", "save_mat", "atomic_path", "FORMAT_VERSION"]
+__all__ = ["save_model", "load_model", "save_mat", "model_to_group", "model_from_group",
+           "atomic_path", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 _STR = None  # set lazily: h5py string dtype
@@ -106,27 +107,68 @@ def save_model(model: System | Structure, path: str | os.PathLike, *,
     path = Path(path)
     check_output_file(path, force=force, what="model")
     with write_h5(path) as f:
-        f.attrs["name"] = model.name
-        f.attrs["metadata"] = meta_text
         f.attrs["format_version"] = FORMAT_VERSION
         f.attrs["masst_version"] = __version__
-        if isinstance(model, System):
-            f.attrs["format"] = "masst-system"
-            for key in "ABCD":
-                f.create_dataset(key, data=getattr(model, key))
-            for key in ("inputs", "outputs", "states", "input_units", "output_units"):
-                _write_strings(f, key, getattr(model, key))
-        elif isinstance(model, Structure):
-            f.attrs["format"] = "masst-structure"
-            f.attrs["symmetric"] = model.symmetric
-            for key in ("M", "C", "K", "Phi", "Bf"):
-                f.create_dataset(key, data=getattr(model, key))
-            for key in ("dofs", "coords", "inputs", "input_units"):
-                _write_strings(f, key, getattr(model, key))
-            _write_strings(f, "node_names", list(model.nodes))
-            f.create_dataset("node_xyz", data=np.array(list(model.nodes.values()),
-                                                       dtype=float).reshape(-1, 3))
+        model_to_group(model, f, meta_text)
     return path
+
+
+def model_to_group(model: System | Structure, group, metadata_json: str | None = None) -> None:
+    """Write ``model`` into an open HDF5 group (attributes ``format``, ``name``,
+    ``metadata``; the matrices and names as datasets): the layout of :func:`save_model`,
+    also used inside other files (a batch case's kept results)."""
+    if metadata_json is None:
+        metadata_json = json.dumps(dict(model.metadata), sort_keys=True, allow_nan=False)
+    group.attrs["name"] = model.name
+    group.attrs["metadata"] = metadata_json
+    if isinstance(model, System):
+        group.attrs["format"] = "masst-system"
+        for key in "ABCD":
+            group.create_dataset(key, data=getattr(model, key))
+        for key in ("inputs", "outputs", "states", "input_units", "output_units"):
+            _write_strings(group, key, getattr(model, key))
+    else:
+        group.attrs["format"] = "masst-structure"
+        group.attrs["symmetric"] = model.symmetric
+        for key in ("M", "C", "K", "Phi", "Bf"):
+            group.create_dataset(key, data=getattr(model, key))
+        for key in ("dofs", "coords", "inputs", "input_units"):
+            _write_strings(group, key, getattr(model, key))
+        _write_strings(group, "node_names", list(model.nodes))
+        group.create_dataset("node_xyz", data=np.array(list(model.nodes.values()),
+                                                       dtype=float).reshape(-1, 3))
+
+
+def model_from_group(group, where: str = "") -> System | Structure:
+    """The model :func:`model_to_group` wrote into ``group``.
+
+    Raises
+    ------
+    FileFormatError
+        Bad metadata, or another ``format``; h5py's and the constructors' errors
+        pass (the file readers name the file, :func:`masst.io.h5safe.read_h5`).
+    """
+    where = where or repr(group.name)
+    fmt = _attr(group, "format", where)
+    name = str(_attr(group, "name", where))
+    try:
+        metadata = json.loads(str(_attr(group, "metadata", where)))
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"{where}: metadata is not valid JSON: {exc}") from None
+    if fmt == "masst-system":
+        mats = {k: group[k][()] for k in "ABCD"}
+        strs = {k: _read_strings(group, k) for k in ("inputs", "outputs", "states",
+                                                     "input_units", "output_units")}
+        return System(mats["A"], mats["B"], mats["C"], mats["D"], name=name, metadata=metadata,
+                      **strs)
+    if fmt != "masst-structure":
+        raise FileFormatError(f"{where}: format {fmt!r}, not a MASST-py model")
+    mats = {k: group[k][()] for k in ("M", "C", "K", "Phi", "Bf")}
+    strs = {k: _read_strings(group, k) for k in ("dofs", "coords", "inputs", "input_units")}
+    nodes = dict(zip(_read_strings(group, "node_names"), group["node_xyz"][()], strict=True))
+    return Structure(mats.pop("M"), mats.pop("C"), mats.pop("K"), nodes=nodes,
+                     symmetric=bool(group.attrs["symmetric"]), name=name, metadata=metadata,
+                     **mats, **strs)
 
 
 def load_model(path: str | os.PathLike) -> System | Structure:
@@ -140,62 +182,17 @@ def load_model(path: str | os.PathLike) -> System | Structure:
         Not an HDF5 file, truncated, written by something else, a newer format
         version, or missing datasets; the message names the file.
     """
-    from .h5safe import guard_h5, require_intact
+    from .h5safe import read_h5
 
-    h5py = _h5()
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such file: {str(path)!r}")
-    state = guard_h5(path, f"model file {str(path)!r}")
-    try:
-        f = h5py.File(path, "r")
-    except (OSError, RuntimeError, ValueError) as exc:
-        raise FileFormatError(f"{str(path)!r} is not a readable HDF5 file (truncated or "
-                              f"foreign): {exc}") from None
-    try:
-        with f:
-            fmt = _attr(f, "format", path)
-            version = int(_attr(f, "format_version", path))
-            if version > FORMAT_VERSION:
-                raise FileFormatError(f"{str(path)!r} has format version {version}; this MASST-py "
-                                      f"reads up to {FORMAT_VERSION}")
-            name = str(_attr(f, "name", path))
-            try:
-                metadata = json.loads(str(_attr(f, "metadata", path)))
-            except json.JSONDecodeError as exc:
-                raise FileFormatError(f"{str(path)!r}: metadata is not valid JSON: {exc}") from None
-            if fmt == "masst-system":
-                mats = {k: f[k][()] for k in "ABCD"}
-                strs = {k: _read_strings(f, k) for k in ("inputs", "outputs", "states",
-                                                         "input_units", "output_units")}
-                model = System(mats["A"], mats["B"], mats["C"], mats["D"], name=name,
-                               metadata=metadata, **strs)
-                require_intact(state, path)
-                return model
-            if fmt == "masst-structure":
-                mats = {k: f[k][()] for k in ("M", "C", "K", "Phi", "Bf")}
-                strs = {k: _read_strings(f, k) for k in ("dofs", "coords", "inputs",
-                                                         "input_units")}
-                nodes = dict(zip(_read_strings(f, "node_names"), f["node_xyz"][()],
-                                 strict=True))
-                model = Structure(mats.pop("M"), mats.pop("C"), mats.pop("K"), nodes=nodes,
-                                  symmetric=bool(f.attrs["symmetric"]), name=name,
-                                  metadata=metadata, **mats, **strs)
-                require_intact(state, path)
-                return model
-            raise FileFormatError(f"{str(path)!r} is an HDF5 file of format {fmt!r}, not a "
-                                  f"MASST-py model")
-    except MasstError:
-        raise
-    except (KeyError, OSError, ValueError, TypeError, RuntimeError, AttributeError,
-            IndexError) as exc:
-        # h5py raises these for missing or mistyped objects (RuntimeError for some damage)
-        raise FileFormatError(f"{str(path)!r} is damaged or incomplete: {exc}") from None
+    with read_h5(path, ("masst-system", "masst-structure"), "model",
+                 version=FORMAT_VERSION) as f:
+        return model_from_group(f, repr(str(path)))
 
 
-def _attr(f, key: str, path: Path):
+def _attr(f, key: str, where: str):
     if key not in f.attrs:
-        raise FileFormatError(f"{str(path)!r} has no {key!r} attribute: not a MASST-py file")
+        raise FileFormatError(f"{where} has no {key!r} attribute: not a MASST-py file")
     value = f.attrs[key]
     return value.decode() if isinstance(value, bytes) else value
 

@@ -1,9 +1,13 @@
 """Tables on disk: CSV with comment header lines, flat HDF5 with a format tag.
 
-Result classes (indices, N_b/rev summaries, stability studies, the report's
-tables) delegate their CSV and HDF5 files to these functions, so every table
-is written the same way: atomically, floats at full precision, ``(obj, path)``
-order of arguments: the object, then the path; ``save_*`` writes, ``load_*`` reads.
+The writers of every MASST-py CSV table (index results, the report's tables, the
+batch summary) and of flat HDF5 tables; ``(obj, path)`` order of arguments, the
+object first. A CSV file starts with the mark :func:`csv_mark`,
+``# MASST-py <version> <kind>``, then the table's own ``#`` comment lines, the
+row of column names and one row per entry; numpy and pandas read it with
+``comments="#"`` / ``comment="#"``. Every writer is atomic and, like every
+MASST-py writer, refuses to replace a file without a MASST-py mark unless
+``force=True`` (:func:`masst.io.outputs.check_output_file`).
 """
 
 from __future__ import annotations
@@ -14,24 +18,49 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FileFormatError
 from .atomic import atomic_path
+from .outputs import check_output_file
 
-__all__ = ["save_table_csv", "save_records_csv", "save_table_h5", "load_table_h5", "FORMAT_VERSION"]
+__all__ = ["save_table_csv", "save_records_csv", "save_table_h5", "load_table_h5", "csv_mark",
+           "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 
 
-def save_table_csv(columns: list[tuple[str, np.ndarray]], path, header=()) -> Path:
-    """``columns`` ``[(name, values)]`` to CSV: comment lines (``# ...``, one per ``header``
-    line), one row of column names, then one row per entry (atomically).
+def csv_mark(kind: str) -> str:
+    """The first line of a MASST-py CSV table, without its newline.
+
+    >>> csv_mark("gvi").split()[:2], csv_mark("gvi").split()[-1]
+    (['#', 'MASST-py'], 'gvi')
+    """
+    from .._version import __version__
+
+    return f"# MASST-py {__version__} {kind}"
+
+
+def save_table_csv(columns: list[tuple[str, np.ndarray]], path, header=(), *, kind: str,
+                   force: bool = False) -> Path:
+    """``columns`` ``[(name, values)]`` to CSV, atomically: the mark of ``kind``, comment
+    lines (``# ...``, one per ``header`` line), one row of column names, then one row
+    per entry.
 
     Floats are written with ``repr`` precision (17 significant digits), so reading back
-    is exact.
+    is exact. An existing ``path`` is replaced only if MASST-py wrote it, or with
+    ``force=True``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> _ = save_table_csv([("x", np.array([0.1, 2.0]))], p, ["an example"], kind="example")
+    >>> np.loadtxt(p, delimiter=",", comments="#", skiprows=3).tolist()
+    [0.1, 2.0]
     """
     path = Path(path)
+    check_output_file(path, force=force, what=f"{kind} table")
     n = len(columns[0][1])
-    with atomic_path(path, ".csv") as tmp, open(tmp, "w", newline="") as fh:
+    with atomic_path(path, ".csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        fh.write(csv_mark(kind) + "\n")
         for line in header:
             fh.write(f"# {line}\n")
         writer = csv.writer(fh)
@@ -41,16 +70,26 @@ def save_table_csv(columns: list[tuple[str, np.ndarray]], path, header=()) -> Pa
     return path
 
 
-def save_records_csv(records: list[dict], path, empty_header=("loop",)) -> Path:
-    """One row per record (a mapping), columns from the first record's keys (atomically).
+def save_records_csv(records: list[dict], path, header=(), *, kind: str,
+                     empty_header=("loop",), force: bool = False) -> Path:
+    """One row per record (a mapping), columns from the first record's keys, atomically;
+    the mark of ``kind`` and the ``header`` comment lines first.
 
-    ``empty_header`` is the header row written when there is no record.
+    ``empty_header`` is the row of column names written when there is no record.
+    Floats at full precision. An existing ``path`` is replaced only if MASST-py wrote
+    it, or with ``force=True``.
     """
     path = Path(path)
-    with atomic_path(path, ".csv") as tmp, open(tmp, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(records[0]) if records else list(empty_header))
-        writer.writeheader()
-        writer.writerows(records)
+    check_output_file(path, force=force, what=f"{kind} table")
+    with atomic_path(path, ".csv") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+        fh.write(csv_mark(kind) + "\n")
+        for line in header:
+            fh.write(f"# {line}\n")
+        writer = csv.writer(fh)
+        names = list(records[0]) if records else list(empty_header)
+        writer.writerow(names)
+        for rec in records:
+            writer.writerow([_cell(rec[k]) for k in names])
     return path
 
 
@@ -60,14 +99,17 @@ def _cell(value) -> str:
     return str(value)
 
 
-def save_table_h5(arrays: dict[str, np.ndarray], path, fmt: str, attrs: dict) -> Path:
+def save_table_h5(arrays: dict[str, np.ndarray], path, fmt: str, attrs: dict, *,
+                  force: bool = False) -> Path:
     """``arrays`` as datasets (numbers, or strings as UTF-8) with the format tag and JSON-able
-    ``attrs`` (atomically)."""
+    ``attrs``, sealed and atomically; an existing file only if MASST-py wrote it (or
+    ``force``)."""
     import h5py
 
     from .h5safe import write_h5
 
     path = Path(path)
+    check_output_file(path, force=force, what=f"{fmt} file")
     with write_h5(path) as f:
         f.attrs["format"] = fmt
         f.attrs["format_version"] = FORMAT_VERSION
@@ -84,46 +126,21 @@ def save_table_h5(arrays: dict[str, np.ndarray], path, fmt: str, attrs: dict) ->
 
 def load_table_h5(path, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
     """``(attrs, arrays)`` of a file of :func:`save_table_h5`; checks the format tag and version."""
-    import h5py
-
-    from .h5safe import guard_h5, require_intact
+    from ..errors import FileFormatError
+    from .h5safe import read_h5
 
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such file: {str(path)!r}")
-    state = guard_h5(path, f"{fmt} file {str(path)!r}")
-    try:
-        f = h5py.File(path, "r")
-    except (OSError, RuntimeError) as exc:
-        raise FileFormatError(f"{str(path)!r} is not a readable HDF5 file: {exc}") from None
-    try:
-        with f:
-            found = f.attrs.get("format")
-            found = found.decode() if isinstance(found, bytes) else found
-            if found != fmt:
-                raise FileFormatError(f"{str(path)!r} has format {found!r}, expected {fmt!r}")
-            version = int(f.attrs.get("format_version", 0))
-            if version > FORMAT_VERSION:
-                raise FileFormatError(f"{str(path)!r} has format version {version}; this "
-                                      f"MASST-py reads up to {FORMAT_VERSION}")
-            attrs = json.loads(f.attrs["info"])
-            arrays = {}
-            for key in f:
-                data = f[key][()]
-                if data.dtype.kind == "O":
-                    data = np.array([v.decode() if isinstance(v, bytes) else str(v)
-                                     for v in data])
-                elif data.dtype.kind not in "biufUS":
-                    raise FileFormatError(f"{str(path)!r}: dataset {key!r} holds {data.dtype} "
-                                          f"data; expected real numbers or strings")
-                arrays[key] = data
-    except FileFormatError:
-        raise
-    except (KeyError, IndexError, TypeError, ValueError, OSError, RuntimeError,
-            AttributeError) as exc:
-        raise FileFormatError(f"{str(path)!r} is damaged or not a {fmt} file "
-                              f"({type(exc).__name__}: {exc})") from None
-    if not isinstance(attrs, dict):
-        raise FileFormatError(f"{str(path)!r}: attribute 'info' is not a JSON object")
-    require_intact(state, path)
+    with read_h5(path, fmt, fmt, version=FORMAT_VERSION) as f:
+        attrs = json.loads(f.attrs["info"])
+        arrays = {}
+        for key in f:
+            data = f[key][()]
+            if data.dtype.kind == "O":
+                data = np.array([v.decode() if isinstance(v, bytes) else str(v) for v in data])
+            elif data.dtype.kind not in "biufUS":
+                raise FileFormatError(f"{str(path)!r}: dataset {key!r} holds {data.dtype} "
+                                      f"data; expected real numbers or strings")
+            arrays[key] = data
+        if not isinstance(attrs, dict):
+            raise FileFormatError(f"{str(path)!r}: attribute 'info' is not a JSON object")
     return attrs, arrays

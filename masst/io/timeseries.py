@@ -382,40 +382,16 @@ def _read_hdf5(path) -> list[TimeSeries]:
     """
     import h5py
 
-    from .h5safe import guard_h5, require_intact
+    from .h5safe import read_h5
 
     path = Path(path)
     where = str(path)
-    state = guard_h5(path, f"time-series file {where!r}")
-    try:
-        f = h5py.File(path, "r")
-    except (OSError, RuntimeError) as exc:
-        raise FileFormatError(f"{where}: not a readable HDF5 file: {exc}") from None
-    try:
-        with f:
-            fmt = f.attrs.get("format")
-            fmt = fmt.decode("utf-8", "replace") if isinstance(fmt, bytes) else fmt
-            if fmt != FORMAT:
-                raise FileFormatError(f"{where}: attribute 'format' is {fmt!r}, expected "
-                                      f"{FORMAT!r}")
-            version = f.attrs.get("format_version", -1)
-            version = version.item() if isinstance(version, np.generic) else version
-            if not isinstance(version, int) or version != FORMAT_VERSION:
-                raise FileFormatError(f"{where}: format_version {version!r} is not supported "
-                                      f"(this version reads {FORMAT_VERSION})")
-            runs = [k for k in f if isinstance(f[k], h5py.Group)]
-            if not runs:
-                raise FileFormatError(f"{where}: no run groups found")
-            out = [_read_run(f[k], k, where) for k in runs]
-    except (FileFormatError, UnitError, ValidationError):
-        raise
-    except (KeyError, IndexError, TypeError, ValueError, OSError, RuntimeError,
-            AttributeError, OverflowError) as exc:
-        # what h5py and numpy raise on damaged or mistyped objects
-        raise FileFormatError(f"{where}: damaged or not a {FORMAT} file "
-                              f"({type(exc).__name__}: {exc})") from None
-    require_intact(state, path)
-    return out
+    with read_h5(path, FORMAT, "time-series", version=FORMAT_VERSION,
+                 keep=(UnitError, ValidationError)) as f:
+        runs = [k for k in f if isinstance(f[k], h5py.Group)]
+        if not runs:
+            raise FileFormatError(f"{where}: no run groups found")
+        return [_read_run(f[k], k, where) for k in runs]
 
 
 def _read_run(g, label: str, where: str) -> TimeSeries:

@@ -122,12 +122,14 @@ def write_time_report(report: TimeReport, folder, *, force: bool = False, kind: 
     with owned_folder(folder, kind, force=force, what="report") as tmp:
         if report.measures:
             _tables.save_table_csv(_measure_columns(report.measures), tmp / "measures.csv",
-                                   [f"MASST-py time-history measures: {report.title}"])
+                                   [f"time-history measures: {report.title}"],
+                                   kind="measures")
             cols = [("time_s", t)]
             for m in report.measures:
                 cols += [(f"{m.spec.name}_{m.weighting}", m.weighted),
                          (f"{m.spec.name}_running_rms", m.running)]
-            _tables.save_table_csv(cols, tmp / "weighted.csv", ["MASST-py weighted signals (m/s^2)"])
+            _tables.save_table_csv(cols, tmp / "weighted.csv", ["weighted signals (m/s^2)"],
+                                   kind="weighted")
         rows = [(f"{'a_hv' if s.site == 'hand' else 'a_v'} {s.group} ({s.purpose}, k = "
                  f"{', '.join(f'{k:g}' for k in s.k)})",
                  s.value, "m/s^2") for s in report.totals] + list(report.summary)
@@ -135,7 +137,7 @@ def write_time_report(report: TimeReport, folder, *, force: bool = False, kind: 
             _tables.save_table_csv([("quantity", np.array([r[0] for r in rows])),
                                     ("value", np.array([float(r[1]) for r in rows])),
                                     ("unit", np.array([r[2] for r in rows]))],
-                                   tmp / "totals.csv", ["MASST-py totals and summary"])
+                                   tmp / "totals.csv", ["totals and summary"], kind="totals")
         if extra_files is not None:
             extra_files(tmp)
         figs = []

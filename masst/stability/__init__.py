@@ -5,6 +5,7 @@ system is ``L = -H_ztheta G H_BDFT`` and is closed by negative unity feedback,
 so every function here takes a loop whose critical point is -1.
 """
 
+from .files import load_population, save_population
 from .gain_study import (
     CriticalGains,
     GainBoundary,
@@ -31,6 +32,7 @@ from .robust import (
 )
 
 __all__ = [
+    "save_population", "load_population",
     "PilotVehicleLoop", "pilot_vehicle_loop", "collective_percent_to_rad", "scaled_loop",
     "Crossing", "Margins", "margins", "closed_loop_poles", "damping_ratio",
     "GainBoundary", "CriticalGains", "critical_gains", "GainStudy", "gain_study",

@@ -164,11 +164,6 @@ class PopulationStudy:
         lines.extend(f"{c.pilot}: {c.note}" for c in self.critical if c.note)
         return "\n".join(lines)
 
-    def to_csv(self, path) -> None:
-        """Write :meth:`records` to a CSV file (atomically)."""
-        from ..io.tables import save_records_csv
-
-        save_records_csv(self.records(), path, empty_header=("pilot",))
 
 
 def _library_pilots(prefix: str, collective_range_deg: float | None):
