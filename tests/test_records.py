@@ -10,7 +10,7 @@ from masst.analyses import ModeRow
 from masst.analyses.operating_band import OperatingBand
 from masst.errors import FileFormatError, ValidationError
 from masst.io.h5safe import read_h5, write_h5
-from masst.io.records import load_record_file, read_record, save_record_file, write_record
+from masst.io.records import SMALL, load_record_file, read_record, save_record_file, write_record
 from masst.sweep import FrequencyResponse
 
 RNG = np.random.default_rng(5)
@@ -37,16 +37,21 @@ class Outer:
     strings: np.ndarray
     empty: np.ndarray
     matrix: np.ndarray
+    big: np.ndarray
+    big_strings: np.ndarray
 
 
 def outer() -> Outer:
     return Outer(3, float(np.float64(0.1) + 0.2), complex(1e-300, -np.inf), True, None,
                  ("a", "b"), {5: 1.5, 10: np.nan, "x": (1, 2)},
                  Inner("in", RNG.standard_normal(4)),
-                 (Inner("t0", np.arange(3)), Inner("t1", np.array([1 + 2j]))),
-                 [(7, Inner("m", np.zeros(0))), 8.5],
+                 (Inner("t0", np.arange(3)), Inner("t1", np.array([1 + 2j])),
+                  Inner("t2", RNG.standard_normal(SMALL + 1))),
+                 [(7, Inner("m", np.zeros(0))), 8.5, (9, Inner("n", np.arange(SMALL + 5)))],
                  np.array(["cvi", "hvi", ""]), np.zeros((0, 3)),
-                 RNG.standard_normal((3, 2)).astype(np.float32))
+                 RNG.standard_normal((3, 2)).astype(np.float32),
+                 RNG.standard_normal((SMALL, 2)) + 1j * np.nan,
+                 np.array([f"s{k}" for k in range(SMALL + 1)]))
 
 
 def round_trip(obj, types, tmp_path):
@@ -67,13 +72,20 @@ def test_every_kind_of_field_round_trips_exactly(tmp_path):
     assert repr(b.table) == repr(a.table) and list(b.table) == [5, 10, "x"]
     assert b.inner == Inner("in", b.inner.values) and b.inner.values.tobytes() == \
         a.inner.values.tobytes()
-    assert isinstance(b.items, tuple) and [i.label for i in b.items] == ["t0", "t1"]
+    assert isinstance(b.items, tuple) and [i.label for i in b.items] == ["t0", "t1", "t2"]
     assert b.items[1].values.dtype == complex and b.items[1].values[0] == 1 + 2j
     assert isinstance(b.mixed, list) and b.mixed[0][0] == 7 and b.mixed[1] == 8.5
     assert b.mixed[0][1].values.shape == (0,)
     assert b.strings.tolist() == ["cvi", "hvi", ""] and b.strings.dtype.kind == "U"
     assert b.empty.shape == (0, 3) and b.matrix.dtype == np.float32
     assert b.matrix.tobytes() == a.matrix.tobytes()
+    # small arrays go to the JSON text, larger ones to one pool per dtype: both exact
+    assert b.big.tobytes() == a.big.tobytes() and b.big_strings.tolist() == a.big_strings.tolist()
+    assert b.items[2].values.tobytes() == a.items[2].values.tobytes()
+    assert b.mixed[2][1].values.dtype == a.mixed[2][1].values.dtype
+    assert b.mixed[2][1].values.tolist() == a.mixed[2][1].values.tolist()
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        assert sorted(f["r"]) == ["pool_c16", "pool_f8", "pool_i8", "record"]
 
 
 def test_analysis_results_round_trip_exactly(tmp_path):
@@ -101,6 +113,19 @@ def test_reader_constructs_only_the_classes_named(tmp_path):
     with h5py.File(p, "r") as f, pytest.raises(FileFormatError, match="holds a 'Inner', "
                                                                       "expected one of"):
         read_record(f["r"], (Outer,))
+
+
+def test_damaged_pools_are_refused(tmp_path):
+    p = tmp_path / "r.h5"
+    with h5py.File(p, "w") as f:
+        write_record(outer(), f.create_group("r"))
+    with h5py.File(p, "a") as f:
+        data = f["r/pool_f8"][()]
+        del f["r/pool_f8"]
+        f["r/pool_f8"] = data[:-1]          # one entry short
+        f["r/pool_i8"][0] = 7               # a changed value is read as it is
+    with h5py.File(p, "r") as f, pytest.raises(ValueError, match="beyond the 64 entries"):
+        read_record(f["r"], (Outer, Inner))
 
 
 def test_values_without_an_hdf5_form_are_refused(tmp_path):

@@ -1,27 +1,31 @@
-"""Typed results in an HDF5 group: frozen dataclasses written field by field, read back exactly.
+"""Typed results in an HDF5 group: frozen dataclasses, read back exactly.
 
 One layout for every result MASST-py stores in HDF5 (GVI results, N_b/rev
-summaries, harmonics, hub loads, population studies, frequency responses, and
-the results a batch case file keeps for its report). The round trip is exact:
-arrays keep their dtype and bits, floats go through ``repr`` (17 significant
-digits), and the reader constructs the same class (its constructor checks the
-values again).
+summaries, harmonics, hub loads, population studies, and the results a batch
+case keeps for its report). The round trip is exact: arrays keep their dtype,
+shape and bits, floats go through ``repr`` (17 significant digits), and the
+reader constructs the same classes (their constructors check the values again).
 
 Layout
 ------
-A dataclass is a group with attributes ``type`` (the class name) and
-``fields`` (JSON: the fields holding plain values). Each other field is a
-member of the group named after the field:
+A record is a group holding the dataset ``record`` (UTF-8 JSON text: the tree of
+the result) and one 1-D dataset ``pool_<dtype>`` per dtype of its large arrays
+(``pool_f8``, ``pool_c16``, ...), which hold those arrays one after the other.
+In the JSON tree every value keeps its type:
 
-- an array: a dataset (strings as UTF-8);
-- a dataclass: a group (this layout);
-- a tuple, list or dict holding arrays or dataclasses: a group with attribute
-  ``sequence`` (``tuple``/``list``/``dict``) and members ``0``, ``1``, ...
-  (a dict's keys, JSON, in attribute ``keys``).
+- ``None``, booleans, integers, floats, strings: as JSON writes them (``NaN``,
+  ``Infinity``);
+- ``{"complex": [re, im]}``, ``{"tuple": [...]}``, lists, ``{"dict": [[key, value], ...]}``;
+- a dataclass: ``{"record": class name, "fields": {name: value}}``;
+- an array of at most :data:`SMALL` entries, or of strings:
+  ``{"array": dtype, "shape": [...], "data": [...]}`` (complex entries as ``[re, im]``);
+- a larger numeric array: ``{"pool": dtype, "offset": k, "shape": [...]}``, its
+  entries ``pool_<dtype>[k:k + size]`` in C order.
 
-Plain values in JSON keep their type: ``{"complex": [re, im]}``, ``{"tuple": [...]}``,
-``{"dict": [[key, value], ...]}``; ``NaN`` and ``Infinity`` as JSON writes them.
-A reader names the classes it accepts (``types``): nothing else is constructed.
+Few HDF5 objects per record (creating one costs about a millisecond): a
+population study's dozens of margins with their closed-loop poles are one JSON
+text and two datasets. A reader names the classes it accepts (``types``):
+nothing else is constructed.
 
 Examples
 --------
@@ -50,155 +54,135 @@ import numpy as np
 
 from ..errors import FileFormatError, ValidationError
 
-__all__ = ["write_record", "read_record", "save_record_file", "load_record_file"]
+__all__ = ["write_record", "read_record", "save_record_file", "load_record_file", "SMALL"]
+
+#: Numeric arrays of at most this many entries are written in the JSON text, larger ones
+#: in the pools.
+SMALL = 64
 
 
-def _is_node(value) -> bool:
-    """Whether ``value`` needs a dataset or a group (not JSON)."""
-    if isinstance(value, np.ndarray) or (dataclasses.is_dataclass(value)
-                                         and not isinstance(value, type)):
-        return True
-    if isinstance(value, (tuple, list)):
-        return any(_is_node(v) for v in value)
-    if isinstance(value, dict):
-        return any(_is_node(v) for v in value.values())
-    return False
+def _is_record(value) -> bool:
+    return dataclasses.is_dataclass(value) and not isinstance(value, type)
 
 
-def _plain(value, where: str):
-    """JSON form of a plain value, its type kept."""
-    if value is None or isinstance(value, (bool, str)):
-        return value
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, (bool, int, float, str)):
-        return value
-    if isinstance(value, complex):
-        return {"complex": [value.real, value.imag]}
-    if isinstance(value, tuple):
-        return {"tuple": [_plain(v, where) for v in value]}
-    if isinstance(value, list):
-        return [_plain(v, where) for v in value]
-    if isinstance(value, dict):
-        return {"dict": [[_plain(k, where), _plain(v, where)] for k, v in value.items()]}
-    raise ValidationError(f"write_record: {where} holds a {type(value).__name__}, which has "
-                          f"no HDF5 form (arrays, dataclasses and plain values only)")
+def _number(x):
+    return [x.real, x.imag] if isinstance(x, complex) else x
 
 
-def _unplain(value):
-    if isinstance(value, list):
-        return [_unplain(v) for v in value]
-    if isinstance(value, dict):
-        if set(value) == {"complex"}:
-            re, im = value["complex"]
-            return complex(re, im)
-        if set(value) == {"tuple"}:
-            return tuple(_unplain(v) for v in value["tuple"])
-        if set(value) == {"dict"}:
-            return {_unplain(k): _unplain(v) for k, v in value["dict"]}
-        raise ValueError(f"unknown plain value {value!r}")
-    return value
+class _Encoder:
+    """JSON tree of a value; the large arrays collected per dtype."""
 
+    def __init__(self):
+        self.pools: dict[str, list[np.ndarray]] = {}
+        self.sizes: dict[str, int] = {}
 
-def _write_node(value, group, key: str, where: str) -> None:
-    import h5py
-
-    if isinstance(value, np.ndarray):
-        if value.dtype.kind in "US" or (value.dtype == object and all(
-                isinstance(v, str) for v in value.ravel())):
-            data = np.array([str(v) for v in value.ravel()], dtype=object).reshape(value.shape)
-            group.create_dataset(key, data=data, dtype=h5py.string_dtype("utf-8"))
-            group[key].attrs["str"] = True
-        elif value.dtype == object:
-            raise ValidationError(f"write_record: {where} is an object array")
-        else:
-            group.create_dataset(key, data=value)
-        return
-    sub = group.create_group(key)
-    if isinstance(value, (tuple, list, dict)):
-        items = list(value.values()) if isinstance(value, dict) else list(value)
-        sub.attrs["sequence"] = type(value).__name__
+    def encode(self, value, where: str):
+        if value is None or isinstance(value, (bool, str)):
+            return value
+        if isinstance(value, np.generic):
+            value = value.item()
+        if isinstance(value, (bool, int, float, str)):
+            return value
+        if isinstance(value, complex):
+            return {"complex": [value.real, value.imag]}
+        if isinstance(value, np.ndarray):
+            return self.array(value, where)
+        if _is_record(value):
+            return {"record": type(value).__name__,
+                    "fields": {f.name: self.encode(getattr(value, f.name), f"{where}.{f.name}")
+                               for f in dataclasses.fields(value)}}
+        if isinstance(value, tuple):
+            return {"tuple": [self.encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
+        if isinstance(value, list):
+            return [self.encode(v, f"{where}[{i}]") for i, v in enumerate(value)]
         if isinstance(value, dict):
-            sub.attrs["keys"] = json.dumps([_plain(k, where) for k in value])
-        for i, item in enumerate(items):
-            if _is_node(item):
-                _write_node(item, sub, str(i), f"{where}[{i}]")
-            else:
-                sub.attrs[f"plain_{i}"] = json.dumps(_plain(item, f"{where}[{i}]"))
-        sub.attrs["length"] = len(items)
-        return
-    write_record(value, sub, where)
+            return {"dict": [[self.encode(k, where), self.encode(v, f"{where}[{k!r}]")]
+                             for k, v in value.items()]}
+        raise ValidationError(f"write_record: {where} holds a {type(value).__name__}, which "
+                              f"has no HDF5 form (arrays, dataclasses and plain values only)")
+
+    def array(self, value: np.ndarray, where: str):
+        kind = value.dtype.kind
+        if kind == "O" and all(isinstance(v, str) for v in value.ravel()):
+            value, kind = value.astype(str), "U"
+        if kind not in "biufcU":
+            raise ValidationError(f"write_record: {where} is an array of {value.dtype}")
+        if kind == "U" or value.size <= SMALL:
+            return {"array": value.dtype.str, "shape": list(value.shape),
+                    "data": [_number(x) for x in value.ravel().tolist()]}
+        key = value.dtype.str.lstrip("<>|=")
+        offset = self.sizes.get(key, 0)
+        self.pools.setdefault(key, []).append(np.ascontiguousarray(value).ravel())
+        self.sizes[key] = offset + value.size
+        return {"pool": value.dtype.str, "offset": offset, "shape": list(value.shape)}
 
 
 def write_record(obj, group, where: str = "") -> None:
-    """Write the frozen dataclass ``obj`` into the empty HDF5 ``group`` (see the layout).
+    """Write the dataclass ``obj`` into the empty HDF5 ``group`` (see the layout).
 
     Raises
     ------
     ValidationError
-        ``obj`` is not a dataclass, or a field holds something without an HDF5 form.
+        ``obj`` is not a dataclass, or holds something without an HDF5 form.
     """
-    if not dataclasses.is_dataclass(obj) or isinstance(obj, type):
-        raise ValidationError(f"write_record: expected a dataclass, found {type(obj).__name__}")
-    where = where or type(obj).__name__
-    plain = {}
-    for field in dataclasses.fields(obj):
-        value = getattr(obj, field.name)
-        if _is_node(value):
-            _write_node(value, group, field.name, f"{where}.{field.name}")
-        else:
-            plain[field.name] = _plain(value, f"{where}.{field.name}")
-    group.attrs["type"] = type(obj).__name__
-    group.attrs["fields"] = json.dumps(plain)
-
-
-def _text(value) -> str:
-    return value.decode("utf-8") if isinstance(value, bytes) else str(value)
-
-
-def _read_node(node, types: dict):
     import h5py
 
-    if isinstance(node, h5py.Dataset):
-        data = node[()]
-        if node.attrs.get("str", False):
-            flat = [_text(v) for v in np.ravel(data)]
-            return np.array(flat, dtype=str).reshape(np.shape(data)) if flat else \
-                np.array([], dtype=str).reshape(np.shape(data))
-        if not isinstance(data, np.ndarray) or data.dtype.kind not in "biufc":
-            raise ValueError(f"dataset {node.name!r} holds {getattr(data, 'dtype', type(data))}"
-                             f" data, expected numbers")
-        return data
-    kind = node.attrs.get("sequence")
-    if kind is None:
-        return _read(node, types)
-    kind = _text(kind)
-    items = []
-    for i in range(int(node.attrs["length"])):
-        key = f"plain_{i}"
-        items.append(_unplain(json.loads(node.attrs[key])) if key in node.attrs
-                     else _read_node(node[str(i)], types))
-    if kind == "tuple":
-        return tuple(items)
-    if kind == "list":
-        return items
-    if kind == "dict":
-        keys = [_unplain(k) for k in json.loads(node.attrs["keys"])]
-        return dict(zip(keys, items, strict=True))
-    raise ValueError(f"group {node.name!r}: unknown sequence kind {kind!r}")
+    if not _is_record(obj):
+        raise ValidationError(f"write_record: expected a dataclass, found {type(obj).__name__}")
+    enc = _Encoder()
+    tree = enc.encode(obj, where or type(obj).__name__)
+    group.create_dataset("record", data=json.dumps(tree), dtype=h5py.string_dtype("utf-8"))
+    for key, parts in enc.pools.items():
+        group.create_dataset(f"pool_{key}", data=np.concatenate(parts))
 
 
-def _read(group, types: dict):
-    name = _text(group.attrs["type"])
-    if name not in types:
-        raise FileFormatError(f"group {group.name!r} holds a {name!r}, expected one of "
-                              f"{sorted(types)}")
-    cls = types[name]
-    values = {k: _unplain(v) for k, v in json.loads(group.attrs["fields"]).items()}
-    for field in dataclasses.fields(cls):
-        if field.name not in values and field.name in group:
-            values[field.name] = _read_node(group[field.name], types)
-    return cls(**values)
+class _Decoder:
+    def __init__(self, group, types: dict):
+        self.group, self.types = group, types
+        self.pools: dict[str, np.ndarray] = {}
+
+    def pool(self, dtype: np.dtype) -> np.ndarray:
+        key = dtype.str.lstrip("<>|=")
+        if key not in self.pools:
+            data = self.group[f"pool_{key}"][()]
+            if data.dtype != dtype or data.ndim != 1:
+                raise ValueError(f"pool_{key} holds {data.dtype} {data.shape}, expected "
+                                 f"1-D {dtype}")
+            self.pools[key] = data
+        return self.pools[key]
+
+    def decode(self, value):
+        if isinstance(value, list):
+            return [self.decode(v) for v in value]
+        if not isinstance(value, dict):
+            return value
+        keys = set(value)
+        if keys == {"complex"}:
+            re, im = value["complex"]
+            return complex(re, im)
+        if keys == {"tuple"}:
+            return tuple(self.decode(v) for v in value["tuple"])
+        if keys == {"dict"}:
+            return {self.decode(k): self.decode(v) for k, v in value["dict"]}
+        if keys == {"array", "shape", "data"}:
+            data = [complex(*x) if isinstance(x, list) else x for x in value["data"]]
+            return np.array(data, dtype=np.dtype(value["array"])).reshape(value["shape"])
+        if keys == {"pool", "offset", "shape"}:
+            dtype = np.dtype(value["pool"])
+            shape = tuple(int(n) for n in value["shape"])
+            size, start = int(np.prod(shape, dtype=np.int64)), int(value["offset"])
+            pool = self.pool(dtype)
+            if start < 0 or start + size > pool.size:
+                raise ValueError(f"array at {start}..{start + size} beyond the {pool.size} "
+                                 f"entries of its pool")
+            return pool[start:start + size].reshape(shape).copy()
+        if keys == {"record", "fields"}:
+            name = value["record"]
+            if name not in self.types:
+                raise FileFormatError(f"group {self.group.name!r} holds a {name!r}, expected "
+                                      f"one of {sorted(self.types)}")
+            return self.types[name](**{k: self.decode(v) for k, v in value["fields"].items()})
+        raise ValueError(f"unknown value {value!r}")
 
 
 def read_record(group, types) -> object:
@@ -213,11 +197,15 @@ def read_record(group, types) -> object:
     Raises
     ------
     FileFormatError
-        The group holds another class; KeyError, ValueError, TypeError (or a
-        constructor's MasstError) on missing or mistyped members, which the file
-        readers (:func:`masst.io.h5safe.read_h5`) report with the file's name.
+        The group holds a class not in ``types``; KeyError, ValueError, TypeError
+        (or a constructor's MasstError) on missing or mistyped members, which the
+        file readers (:func:`masst.io.h5safe.read_h5`) report with the file's name.
     """
-    return _read(group, {t.__name__: t for t in types})
+    text = group["record"][()]
+    tree = json.loads(text.decode("utf-8") if isinstance(text, bytes) else str(text))
+    if not isinstance(tree, dict) or set(tree) != {"record", "fields"}:
+        raise ValueError(f"group {group.name!r}: the record text is not a dataclass")
+    return _Decoder(group, {t.__name__: t for t in types}).decode(tree)
 
 
 def save_record_file(obj, path, kind: str, *, version: int = 1, force: bool = False):
