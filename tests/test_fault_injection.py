@@ -310,7 +310,9 @@ def test_interrupt_while_writing_datasets(tmp_path, outputs, kind, monkeypatch):
     import h5py
 
     path, before, write_big = prepare(tmp_path, outputs, kind)
-    hit = _interrupt_after(1)
+    # a result record may be one dataset (its JSON text, every array small): interrupted there
+    record = kind.split("_hdf5")[0] in ("gvi", "nbrev", "harmonics", "hub_loads", "population")
+    hit = _interrupt_after(0 if record else 1)
     original = h5py.Group.create_dataset
 
     def create_dataset(self, *args, **kwargs):
