@@ -29,7 +29,8 @@ def same(a, b, where=""):
     elif dataclasses.is_dataclass(a):
         assert type(a) is type(b), where
         for f in dataclasses.fields(a):
-            same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+            if not f.name.startswith("_"):  # a process's caches are not stored
+                same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
     elif isinstance(a, (tuple, list)):
         assert type(a) is type(b) and len(a) == len(b), where
         for i, (x, y) in enumerate(zip(a, b, strict=True)):
@@ -59,6 +60,7 @@ def test_kept_results_round_trip_exactly(computed, tmp_path):
     loops, ref_loops = back.given["stability"], res["stability"]
     for a, b in zip(loops, ref_loops, strict=True):
         same(a.study, b.study, a.name)  # every margin, crossing and closed-loop pole
+        assert b.study.has_loops and not a.study.has_loops  # the cache stays in its process
         assert (a.name, a.control, a.measurement) == (b.name, b.control, b.measurement)
         assert a.plant == b.plant and a.pilots.keys() == b.pilots.keys()
 

@@ -16,7 +16,9 @@ In the JSON tree every value keeps its type:
 - ``None``, booleans, integers, floats, strings: as JSON writes them (``NaN``,
   ``Infinity``);
 - ``{"complex": [re, im]}``, ``{"tuple": [...]}``, lists, ``{"dict": [[key, value], ...]}``;
-- a dataclass: ``{"record": class name, "fields": {name: value}}``;
+- a dataclass: ``{"record": class name, "fields": {name: value}}``, without its
+  private fields (``_name``: caches of the computing process, read back as their
+  defaults);
 - an array of at most :data:`SMALL` entries, or of strings:
   ``{"array": dtype, "shape": [...], "data": [...]}`` (complex entries as ``[re, im]``);
 - a larger numeric array: ``{"pool": dtype, "offset": k, "shape": [...]}``, its
@@ -88,9 +90,11 @@ class _Encoder:
         if isinstance(value, np.ndarray):
             return self.array(value, where)
         if _is_record(value):
+            # a private field is a cache of the computing process (not pickled either): it
+            # is left out and comes back as its default
             return {"record": type(value).__name__,
                     "fields": {f.name: self.encode(getattr(value, f.name), f"{where}.{f.name}")
-                               for f in dataclasses.fields(value)}}
+                               for f in dataclasses.fields(value) if not f.name.startswith("_")}}
         if isinstance(value, tuple):
             return {"tuple": [self.encode(v, f"{where}[{i}]") for i, v in enumerate(value)]}
         if isinstance(value, list):
