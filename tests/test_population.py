@@ -187,3 +187,22 @@ def test_kept_loops_give_the_margins_curves_and_the_root_locus(plant):
     assert not back.has_loops and repr(back.records()) == repr(st.records())   # nan-safe
     with pytest.raises(ValidationError, match="not kept in this process"):
         back.nyquist("a", 1.0)
+
+
+def test_report_loop_figures_with_and_without_kept_loops(plant):
+    """The report's Nyquist plot and root locus come from the kept loops, or from the
+    loops built again when the study was computed in another process (pickled)."""
+    import pickle
+
+    import masst.batch.transfer  # noqa: F401  (the reducers batch workers pickle models with)
+    from masst.analyses.stability import LoopAssessment, loop_figures
+
+    pilots = {"a": lag_pilot(0.1), "b": lag_pilot(0.2)}
+    st = population_study(plant, pilots, [0.5, 2.0], library=False, acceleration="az")
+    row = LoopAssessment("bounce", "theta_0", "az", st, plant, pilots)
+    for rows in ([row], pickle.loads(pickle.dumps([row]))):
+        figs = loop_figures(rows)
+        assert [alt.split(" ", 2)[:2] for _, alt in figs] == [["Nyquist", "plot"],
+                                                               ["Root", "locus"]]
+        assert all(png[:8] == b"\x89PNG\r\n\x1a\n" for png, _ in figs)
+    assert not pickle.loads(pickle.dumps(st)).has_loops
