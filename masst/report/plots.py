@@ -52,16 +52,22 @@ def plain_power_label(label: str) -> str:
 
 
 def _plain_log_labels(fig) -> None:
-    """Log axes of ``fig`` labelled by :func:`plain_power_label` (same ticks, same text)."""
+    """Log axes of ``fig`` labelled by :func:`plain_power_label` (same ticks, same text),
+    linear ones in scientific notation beyond 1e-3 .. 1e4."""
     from matplotlib.ticker import LogFormatterSciNotation
 
     class PlainLogFormatter(LogFormatterSciNotation):
         def __call__(self, x, pos=None):
             return plain_power_label(super().__call__(x, pos))
 
+    from matplotlib.ticker import ScalarFormatter
+
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             if axis.get_scale() != "log":
+                if type(axis.get_major_formatter()) is ScalarFormatter:
+                    # 0.0005 as 5 with the factor 1e-4 above the axis: short labels
+                    axis.get_major_formatter().set_powerlimits((-3, 4))
                 continue
             for get, put in ((axis.get_major_formatter, axis.set_major_formatter),
                              (axis.get_minor_formatter, axis.set_minor_formatter)):
@@ -72,10 +78,11 @@ def _plain_log_labels(fig) -> None:
                                           linthresh=old._linthresh))
 
 
-def fixed_margins(fig, left: float = 0.8, right: float = 0.2, bottom: float = 0.55,
+def fixed_margins(fig, left: float = 0.95, right: float = 0.2, bottom: float = 0.55,
                   top: float = 0.4, hspace: float | None = None):
     """Margins of ``fig`` in inches (no layout engine): room for the tick labels, axis
-    labels and title of the report's figures without measuring them."""
+    labels and title of the report's figures without measuring them (tick labels of up
+    to six characters: :func:`figure_png` keeps linear ones that short)."""
     w, h = fig.get_size_inches()
     fig.set_layout_engine("none")
     fig.subplots_adjust(left=left / w, right=1.0 - right / w, bottom=bottom / h,
