@@ -1,8 +1,8 @@
 """One HDF5 file per study case, its validity check, case locks and the attempt log.
 
 A case file ``DIR/cases/<id>.h5`` (format ``masst-batch-case``, version 1) is
-written to a temporary name and renamed once complete
-(:func:`masst.io.atomic_path`); it counts as done only if it opens, carries the
+built in memory, sealed and written to a temporary name, renamed once complete
+(:func:`masst.io.h5safe.write_h5`); it counts as done only if it opens, carries the
 case's id and the study's fingerprint, and holds every dataset listed here.
 
 Layout
@@ -129,12 +129,13 @@ def _str(values) -> np.ndarray:
 
 
 def write_case(path: Path, *, study, case, run, stability_rows=(), stability_note="") -> None:
-    """Write one case's results atomically (see the module's layout)."""
-    import h5py
+    """Write one case's results atomically, sealed (see the module's layout)."""
+    from ..io.h5safe import write_h5
 
     res, nb = run.gvi, run.nb_rev
     fr = run.response
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+    # built in memory and sealed: a full disk fails the write, never libhdf5's flush
+    with write_h5(path) as f:
         a = f.attrs
         a["format"], a["format_version"] = FORMAT, FORMAT_VERSION
         a["case_id"], a["study"], a["assembly"] = case.id, study.name, study.assembly.name

@@ -110,6 +110,7 @@ def write_tables(summary: StudySummary, out_dir) -> None:
     """``summary.csv``, ``summary.h5`` and ``failures.csv`` (atomically)."""
     import h5py
 
+    from ..io.h5safe import write_h5
     from ..io.tables import save_records_csv
 
     out = Path(out_dir)
@@ -131,7 +132,7 @@ def write_tables(summary: StudySummary, out_dir) -> None:
     save_records_csv(failures, out / "failures.csv", kind="batch_failures",
                      empty_header=["case_id", *axes, "error", "message"], force=True)
     str_t = h5py.string_dtype("utf-8")
-    with atomic_path(out / "summary.h5") as tmp, h5py.File(tmp, "w") as f:
+    with write_h5(out / "summary.h5") as f:
         f.attrs["format"], f.attrs["format_version"] = "masst-batch-summary", 1
         f.attrs["metric_kind"], f.attrs["units"] = summary.metric_kind, summary.units
         f.attrs["metrics"] = json.dumps(list(METRICS))

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FileFormatError, MasstError, ValidationError
+from ..errors import FileFormatError, ValidationError
 from ..io.outputs import check_output_file
-from ..io.timeseries import FORMAT, tag_file, write_channel, write_csv_rows
+from ..io.timeseries import FORMAT, FORMAT_VERSION, tag_file, write_channel, write_csv_rows
 from .result import TimeResponse
 
 __all__ = ["save_simulation", "load_simulation"]
@@ -94,39 +94,20 @@ def load_simulation(path) -> TimeResponse:
     FileFormatError
         Not a simulation file of this layout, or damaged; the message names the file.
     """
-    import h5py
-
-    from ..io.h5safe import guard_h5, require_intact
+    from ..io.h5safe import read_h5
 
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"no such file: {str(path)!r}")
-    state = guard_h5(path, f"simulation file {str(path)!r}")
-    try:
-        with h5py.File(path, "r") as f:
-            fmt = f.attrs.get("format")
-            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
-            if fmt != FORMAT or "run1" not in f or "simulation" not in f["run1"].attrs:
-                raise FileFormatError(f"{str(path)!r} is not a {FORMAT} file with a "
-                                      f"simulation run 'run1'")
-            g = f["run1"]
-            info = json.loads(g.attrs["simulation"])
-            t = g["time"][()]
-            order = list(info["outputs"])
-            y = np.vstack([g[k][()] for k in order]) if order else np.zeros((0, t.size))
-            units = [str(g[k].attrs.get("unit", "")) for k in order]
-            final = g.attrs.get("final_state")
-        result = TimeResponse(t, y, tuple(order), tuple(units), tuple(info["inputs"]),
-                              tuple(info["held_zero"]), info["hold"], info["method"],
-                              None if final is None else np.asarray(final),
-                              info["system_name"])
-    except FileFormatError:
-        raise
-    except MasstError as exc:  # inconsistent arrays
-        raise FileFormatError(f"{str(path)!r}: {exc}") from None
-    except (KeyError, OSError, ValueError, TypeError, RuntimeError, AttributeError) as exc:
-        # what h5py and json raise for missing, mistyped or damaged objects
-        raise FileFormatError(f"{str(path)!r} is damaged or not a simulation file "
-                              f"({type(exc).__name__}: {exc})") from None
-    require_intact(state, path)
-    return result
+    with read_h5(path, FORMAT, "simulation", version=FORMAT_VERSION) as f:
+        if "run1" not in f or "simulation" not in f["run1"].attrs:
+            raise FileFormatError(f"{str(path)!r} is a {FORMAT} file without a simulation run "
+                                  f"'run1'")
+        g = f["run1"]
+        info = json.loads(g.attrs["simulation"])
+        t = g["time"][()]
+        order = list(info["outputs"])
+        y = np.vstack([g[k][()] for k in order]) if order else np.zeros((0, t.size))
+        units = [str(g[k].attrs.get("unit", "")) for k in order]
+        final = g.attrs.get("final_state")
+        return TimeResponse(t, y, tuple(order), tuple(units), tuple(info["inputs"]),
+                            tuple(info["held_zero"]), info["hold"], info["method"],
+                            None if final is None else np.asarray(final), info["system_name"])
