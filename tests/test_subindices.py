@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from error_bounds import EPS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -17,6 +18,13 @@ from masst.indices import (
     vvi,
     weighting,
 )
+
+# Tolerances: the indices are a few floating-point operations on the same magnitudes as
+# the closed forms beside them, so they agree to those operations' rounding (each at most
+# eps relative, Higham 2002, section 2.2):
+PRODUCT = 4 * EPS    # |W| |a|, times a factor or / sqrt 2: two or three roundings
+NORM = 16 * EPS      # |W| times the root of a sum of up to 3 squares, or a weighted mean
+SCALED = 2 * NORM    # the same after |g a| = |g| |a| (a complex product and two moduli)
 
 RNG = np.random.default_rng(20240601)
 F8 = np.array([0.5, 2.0, 5.0, 10.0, 16.0, 25.0, 31.5, 60.0])
@@ -33,17 +41,17 @@ def wmag(name, f=F8, band_limited=True):
 def test_cvi_vertical_and_multi_axis_closed_forms():
     az, ax, ay = phasors(8), phasors(8), phasors(8)
     # closed form, seed 003 Eq. 6: Wk |Az|
-    np.testing.assert_allclose(cvi(F8, az), wmag("Wk") * np.abs(az), rtol=1e-15)
+    np.testing.assert_allclose(cvi(F8, az), wmag("Wk") * np.abs(az), rtol=PRODUCT)
     # ISO 2631-1 vector sum with kx = ky = 1.4, kz = 1 and Wd on x, y
     ref = np.sqrt((1.4 * wmag("Wd") * np.abs(ax)) ** 2 + (1.4 * wmag("Wd") * np.abs(ay)) ** 2
                   + (wmag("Wk") * np.abs(az)) ** 2)
-    np.testing.assert_allclose(cvi(F8, az, ax, ay), ref, rtol=1e-14)
+    np.testing.assert_allclose(cvi(F8, az, ax, ay), ref, rtol=NORM)
     # with no horizontal motion the multi-axis form reduces to the vertical one
     zero = np.zeros(8)
-    np.testing.assert_allclose(cvi(F8, az, zero, zero), cvi(F8, az), rtol=1e-15)
+    np.testing.assert_allclose(cvi(F8, az, zero, zero), cvi(F8, az), rtol=PRODUCT)
     # custom direction factors scale each axis
     np.testing.assert_allclose(cvi(F8, az, direction_factors=(1, 1, 2.0)), 2 * cvi(F8, az),
-                               rtol=1e-15)
+                               rtol=PRODUCT)
 
 
 def test_hvi_uses_norm_and_grip_weights():
@@ -51,43 +59,43 @@ def test_hvi_uses_norm_and_grip_weights():
     ncol = np.sqrt(np.sum(np.abs(col) ** 2, axis=0))
     ncyc = np.sqrt(np.sum(np.abs(cyc) ** 2, axis=0))
     # closed form, seed 003 Eqs. 8-9
-    np.testing.assert_allclose(hvi(F8, col, cyc), wmag("Wh") * (ncol + ncyc) / 2, rtol=1e-14)
+    np.testing.assert_allclose(hvi(F8, col, cyc), wmag("Wh") * (ncol + ncyc) / 2, rtol=NORM)
     np.testing.assert_allclose(hvi(F8, col, cyc, c_col=0.8),
-                               wmag("Wh") * (0.8 * ncol + 0.2 * ncyc), rtol=1e-14)
-    np.testing.assert_allclose(hvi(F8, col, None, c_col=1.0), wmag("Wh") * ncol, rtol=1e-14)
+                               wmag("Wh") * (0.8 * ncol + 0.2 * ncyc), rtol=NORM)
+    np.testing.assert_allclose(hvi(F8, col, None, c_col=1.0), wmag("Wh") * ncol, rtol=NORM)
     # a single component counts as its magnitude; a list of arrays equals the stacked form
     np.testing.assert_allclose(hvi(F8, col[2], None, c_col=1.0), wmag("Wh") * np.abs(col[2]),
-                               rtol=1e-14)
-    np.testing.assert_allclose(hvi(F8, list(col), list(cyc)), hvi(F8, col, cyc), rtol=1e-15)
+                               rtol=NORM)
+    np.testing.assert_allclose(hvi(F8, list(col), list(cyc)), hvi(F8, col, cyc), rtol=PRODUCT)
 
 
 def test_vvi_and_fvi():
     eye, foot = phasors(8), phasors(2, 8)
-    np.testing.assert_allclose(vvi(F8, eye), wmag("Weye") * np.abs(eye), rtol=1e-15)
+    np.testing.assert_allclose(vvi(F8, eye), wmag("Weye") * np.abs(eye), rtol=PRODUCT)
     np.testing.assert_allclose(fvi(F8, foot),
                                wmag("Wk") * np.sqrt(np.sum(np.abs(foot) ** 2, axis=0)),
-                               rtol=1e-14)
+                               rtol=NORM)
 
 
 def test_rms_convention_and_band_limiting_option():
     a = phasors(8)
     for fn in (cvi, vvi, fvi):
         np.testing.assert_allclose(fn(F8, a, convention="rms"), fn(F8, a) / math.sqrt(2),
-                                   rtol=1e-15)
+                                   rtol=PRODUCT)
     unlimited = IndexWeightings(band_limited=False)
     np.testing.assert_allclose(cvi(F8, a, weightings=unlimited),
-                               wmag("Wk", band_limited=False) * np.abs(a), rtol=1e-15)
+                               wmag("Wk", band_limited=False) * np.abs(a), rtol=PRODUCT)
     rounded = IndexWeightings(corners="rounded")
     np.testing.assert_allclose(hvi(F8, a, None, c_col=1, weightings=rounded),
                                np.abs(weighting("Wh", F8, corners="rounded")) * np.abs(a),
-                               rtol=1e-15)
+                               rtol=PRODUCT)
 
 
 def test_user_eye_weighting_replaces_weye():
     table = TabulatedWeighting([0.1, 100.0], [0.5, 0.5], name="flat_half")
     w = IndexWeightings(eye=table)
     a = phasors(8)
-    np.testing.assert_allclose(vvi(F8, a, weightings=w), 0.5 * np.abs(a), rtol=1e-14)
+    np.testing.assert_allclose(vvi(F8, a, weightings=w), 0.5 * np.abs(a), rtol=NORM)
     assert w.names() == ("Wk", "Wd", "Wh", "flat_half", "Wk")
     with pytest.raises(ValidationError, match="band_limited=False is not available"):
         vvi(F8, a, weightings=IndexWeightings(eye=table, band_limited=False))
@@ -99,9 +107,9 @@ def test_indices_scale_with_amplitude_and_ignore_phase(scale, phase):
     # invariant: indices are linear in |a| and blind to a common phase
     a, v = phasors(8), phasors(3, 8)
     g = scale * np.exp(1j * phase)
-    np.testing.assert_allclose(cvi(F8, g * a), scale * cvi(F8, a), rtol=1e-12)
-    np.testing.assert_allclose(hvi(F8, g * v, g * v), scale * hvi(F8, v, v), rtol=1e-12)
-    np.testing.assert_allclose(fvi(F8, g * v), scale * fvi(F8, v), rtol=1e-12)
+    np.testing.assert_allclose(cvi(F8, g * a), scale * cvi(F8, a), rtol=SCALED)
+    np.testing.assert_allclose(hvi(F8, g * v, g * v), scale * hvi(F8, v, v), rtol=SCALED)
+    np.testing.assert_allclose(fvi(F8, g * v), scale * fvi(F8, v), rtol=SCALED)
 
 
 @pytest.mark.parametrize("call, exc, match", [
@@ -136,15 +144,15 @@ def test_fvi_forms_vertical_norm_and_iso_feet_factors():
     f = np.array([2.0, 8.0, 27.5])
     ax, ay, az = 0.3 + 0.1j, -0.2j, 0.5
     wk = np.abs(weighting("Wk", f))
-    np.testing.assert_allclose(fvi(f, np.full(3, az)), wk * abs(az), rtol=1e-15)
+    np.testing.assert_allclose(fvi(f, np.full(3, az)), wk * abs(az), rtol=PRODUCT)
     comps = [np.full(3, ax), np.full(3, ay), np.full(3, az)]
     np.testing.assert_allclose(fvi(f, comps),
-                               wk * np.sqrt(abs(ax) ** 2 + abs(ay) ** 2 + abs(az) ** 2), rtol=1e-15)
+                               wk * np.sqrt(abs(ax) ** 2 + abs(ay) ** 2 + abs(az) ** 2), rtol=NORM)
     kx, ky, kz = FEET_DIRECTION_FACTORS
     assert (kx, ky, kz) == (0.25, 0.25, 0.4)          # ISO 2631-1, feet, seated
     np.testing.assert_allclose(
         fvi(f, comps, direction_factors=FEET_DIRECTION_FACTORS),
-        wk * np.sqrt((kx * abs(ax)) ** 2 + (ky * abs(ay)) ** 2 + (kz * abs(az)) ** 2), rtol=1e-15)
+        wk * np.sqrt((kx * abs(ax)) ** 2 + (ky * abs(ay)) ** 2 + (kz * abs(az)) ** 2), rtol=NORM)
     with pytest.raises(ValidationError, match="three foot components"):
         fvi(f, np.full(3, az), direction_factors=FEET_DIRECTION_FACTORS)
 
@@ -163,5 +171,5 @@ def test_vvi_relative_to_a_display():
     absolute = gvi_from_response(FR(), GVISignals(**sig, eye_z="eye_az"))
     relative = gvi_from_response(FR(), GVISignals(**sig, eye_z="eye_az", display_z="display_az"))
     we = np.abs(weighting("Weye", FR.freq_hz))
-    np.testing.assert_allclose(absolute.vvi, we * [1.0, 2.0], rtol=1e-15)
-    np.testing.assert_allclose(relative.vvi, we * [0.5, 3.0], rtol=1e-15)
+    np.testing.assert_allclose(absolute.vvi, we * [1.0, 2.0], rtol=PRODUCT)
+    np.testing.assert_allclose(relative.vvi, we * [0.5, 3.0], rtol=PRODUCT)
