@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -41,10 +42,14 @@ def test_greedy_equals_linprog():
         v = RNG.uniform(0, 3, (4, 30))
         greedy = bounded_envelope(v, b, "greedy")
         lp = bounded_envelope(v, b, "linprog")
-        np.testing.assert_allclose(greedy.upper, lp.upper, rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(greedy.lower, lp.lower, rtol=1e-9, atol=1e-12)
+        # HiGHS stops within its primal feasibility tolerance (1e-7, its default) on each
+        # constraint: its weights may miss sum w = 1 and the bounds by that much, so its
+        # value by 1e-7 sum_k |v_k|; the greedy side is a 4-term sum (4 eps)
+        tol = 1e-7 * np.abs(v).sum(axis=0) + 4 * EPS * np.abs(v).max(axis=0)
+        assert_within(greedy.upper, lp.upper, tol, "upper envelope")
+        assert_within(greedy.lower, lp.lower, tol, "lower envelope")
         for w in (greedy.upper_weights, greedy.lower_weights):
-            np.testing.assert_allclose(w.sum(axis=1), 1.0, rtol=1e-14)
+            np.testing.assert_allclose(w.sum(axis=1), 1.0, rtol=4 * EPS)
             assert np.all(w >= np.array(b.lower) - 1e-15)
             assert np.all(w <= np.array(b.upper) + 1e-15)
 
@@ -70,13 +75,15 @@ def test_degenerate_bounds():
     v = RNG.uniform(0, 3, (4, 10))
     # the full box is the simplex
     full = bounded_envelope(v, WeightBounds())
-    np.testing.assert_allclose(full.upper, v.max(axis=0), rtol=1e-15)
-    np.testing.assert_allclose(full.lower, v.min(axis=0), rtol=1e-15)
+    # (one weight 1, the others 0: a 4-term sum with exact zeros, 4 eps)
+    np.testing.assert_allclose(full.upper, v.max(axis=0), rtol=4 * EPS)
+    np.testing.assert_allclose(full.lower, v.min(axis=0), rtol=4 * EPS)
     # a box that is a single point gives that point's GVI on both sides
     point = WeightBounds((0.4, 0.3, 0.2, 0.1), (0.4, 0.3, 0.2, 0.1))
     env = bounded_envelope(v, point)
-    np.testing.assert_allclose(env.upper, np.array([0.4, 0.3, 0.2, 0.1]) @ v, rtol=1e-14)
-    np.testing.assert_allclose(env.lower, env.upper, rtol=1e-14)
+    # (4-term weighted sums of positive terms, summed in any order: 8 eps)
+    np.testing.assert_allclose(env.upper, np.array([0.4, 0.3, 0.2, 0.1]) @ v, rtol=8 * EPS)
+    np.testing.assert_allclose(env.lower, env.upper, rtol=8 * EPS)
 
 
 def test_bound_setter_names():
@@ -85,7 +92,7 @@ def test_bound_setter_names():
     b = WeightBounds((0.1, 0.1, 0.1, 0.5), (1.0, 1.0, 1.0, 0.5))
     env = bounded_envelope(v, b)
     assert env.upper_by.tolist() == ["vvi"] and env.lower_by.tolist() == ["cvi"]
-    assert env.upper[0] == pytest.approx(0.1 * 1 + 0.1 * 2 + 0.3 * 3 + 0.5 * 4, rel=1e-14)
+    assert env.upper[0] == pytest.approx(0.1 * 1 + 0.1 * 2 + 0.3 * 3 + 0.5 * 4, rel=8 * EPS)
 
 
 def test_errors():

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from error_bounds import EPS
 
 from masst.errors import NameLookupError, OutOfRangeError, ValidationError
 from masst.indices import (
@@ -31,14 +32,15 @@ def test_value_on_grid_is_exact_and_band_stats():
     f = with_nbrev(np.linspace(1, 30, 30), 5, 5.0, band=0.1)
     r = linear_result(f)
     s = nbrev(r, 5, 5.0, band=0.1)
-    assert s.freq_hz == 25.0 and s.band_hz == pytest.approx((22.5, 27.5), rel=1e-15)
+    assert s.freq_hz == 25.0 and s.band_hz == pytest.approx((22.5, 27.5), rel=4 * EPS)
     assert s.exact
     i = int(np.flatnonzero(f == 25.0)[0])
     for name in ("cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max", "gvi_min"):
         value, lo, hi, mean = s.get(name)
         assert value == r.get(name)[i]
     # closed forms for the linear cvi = 0.1 f: extremes at the edges, mean at the centre
-    assert s.get("cvi")[1:] == pytest.approx((2.25, 2.75, 2.5), rel=1e-14)
+    # (edge interpolation and a trapezoid mean of positive samples: 16 eps)
+    assert s.get("cvi")[1:] == pytest.approx((2.25, 2.75, 2.5), rel=16 * EPS)
     # the envelope at f0 comes from the sub-indices there: 2.5, 1.75, 1.0, 1.2
     assert (s.max_by, s.min_by) == ("cvi", "vvi")
 
@@ -49,9 +51,10 @@ def test_interpolation_off_grid():
     s = nbrev(r, 4, 6.5, band=0.02)        # f0 = 26 Hz, between grid points
     assert not s.exact
     # reference: the linear curves evaluated at 26 Hz
-    assert s.get("cvi")[0] == pytest.approx(2.6, rel=1e-14)
+    # (linear interpolation: a few roundings; the GVI a mean of 4 of them: 16 eps)
+    assert s.get("cvi")[0] == pytest.approx(2.6, rel=8 * EPS)
     assert s.get("gvi")[0] == pytest.approx(np.mean([2.6, 3 - 1.3, 0.02 * 26 + 0.5, 1.2]),
-                                            rel=1e-14)
+                                            rel=16 * EPS)
     # band 25.48..26.52 Hz lies between grid points: samples are the edges and f0
     assert s.n_samples == 3
 
@@ -72,10 +75,12 @@ def test_band_statistics_on_a_real_index_curve():
     s = nbrev(r, 5, 5.0, band=0.05)
     band = (f >= 23.75) & (f <= 26.25)
     # reference: statistics of the grid values in the band (edges are grid points here)
-    assert s.get("gvi")[1] == pytest.approx(r.gvi[band].min(), rel=1e-12)
-    assert s.get("gvi")[2] == pytest.approx(r.gvi[band].max(), rel=1e-12)
+    # (the same samples: min and max to an interpolation at a grid point, 4 eps; the mean
+    # a trapezoid sum of 11 positive samples in another order, 2 n eps)
+    assert s.get("gvi")[1] == pytest.approx(r.gvi[band].min(), rel=4 * EPS)
+    assert s.get("gvi")[2] == pytest.approx(r.gvi[band].max(), rel=4 * EPS)
     ref_mean = np.trapezoid(r.gvi[band], f[band]) / 2.5
-    assert s.get("gvi")[3] == pytest.approx(ref_mean, rel=1e-12)
+    assert s.get("gvi")[3] == pytest.approx(ref_mean, rel=2 * 11 * EPS)
 
 
 def test_csv_export(tmp_path):
