@@ -5,6 +5,7 @@ import csv
 import h5py
 import numpy as np
 import pytest
+from error_bounds import EPS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -53,7 +54,8 @@ def test_subindices_match_the_subindex_functions():
 def test_gvi_identities():
     r = gvi(F, **SIG)
     # equal weights: the mean of the four sub-indices (seed 003 Eq. 12 with c = 1/4)
-    np.testing.assert_allclose(r.gvi, r.subindices.mean(axis=0), rtol=1e-14)
+    # (means and convex combinations of 4 positive sub-indices: 8 eps)
+    np.testing.assert_allclose(r.gvi, r.subindices.mean(axis=0), rtol=8 * EPS)
     # cC = 1: the conventional index is the CVI
     conv = gvi(F, **SIG, weights=GVIWeights.conventional())
     np.testing.assert_array_equal(conv.gvi, conv.cvi)
@@ -75,19 +77,23 @@ def test_any_weights_give_a_gvi_inside_the_envelope(raw):
     w[-1] = max(0.0, 1.0 - w[:-1].sum())
     r = gvi(F, **SIG, weights=tuple(w))
     # invariant: a convex combination lies between the smallest and largest sub-index
-    assert np.all(r.gvi <= r.gvi_max * (1 + 1e-12)) and np.all(r.gvi >= r.gvi_min * (1 - 1e-12))
-    np.testing.assert_allclose(r.gvi, w @ r.subindices, rtol=1e-13)
+    assert np.all(r.gvi <= r.gvi_max * (1 + 8 * EPS)) and np.all(r.gvi >= r.gvi_min * (1 - 8 * EPS))
+    np.testing.assert_allclose(r.gvi, w @ r.subindices, rtol=8 * EPS)
 
 
 def test_bounded_envelope_lies_inside_and_contains_nominal():
     b = WeightBounds.around(0.25, spread=0.15)
     r = gvi(F, **SIG, bounds=b)
-    assert np.all(r.bounded.upper <= r.gvi_max + 1e-12)
-    assert np.all(r.bounded.lower >= r.gvi_min - 1e-12)
+    # (4-term weighted sums: 8 eps of the largest sub-index)
+    d = 8 * EPS * r.gvi_max
+    assert np.all(r.bounded.upper <= r.gvi_max + d)
+    assert np.all(r.bounded.lower >= r.gvi_min - d)
     # the nominal weights belong to the set, so the nominal GVI is inside the bounded band
-    assert np.all(r.gvi <= r.bounded.upper + 1e-12) and np.all(r.gvi >= r.bounded.lower - 1e-12)
+    assert np.all(r.gvi <= r.bounded.upper + d) and np.all(r.gvi >= r.bounded.lower - d)
     lp = gvi(F, **SIG, bounds=b, envelope_method="linprog")
-    np.testing.assert_allclose(lp.bounded.upper, r.bounded.upper, rtol=1e-9)
+    # HiGHS's primal feasibility tolerance (1e-7) on each constraint, times sum |v_k|
+    np.testing.assert_allclose(lp.bounded.upper, r.bounded.upper, rtol=0,
+                               atol=1e-7 * 4 * r.gvi_max.max())
 
 
 def test_multi_axis_and_rms_convention():
@@ -98,7 +104,7 @@ def test_multi_axis_and_rms_convention():
     rms = gvi(F, **SIG, convention="rms")
     # tonal RMS is amplitude / sqrt(2) for every index (seed 003, Section 2.1)
     np.testing.assert_allclose(rms.subindices, gvi(F, **SIG).subindices / np.sqrt(2),
-                               rtol=1e-15)
+                               rtol=4 * EPS)   # one division by a rounded sqrt 2
     assert rms.convention == "rms"
 
 

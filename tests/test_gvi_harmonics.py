@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS, sum_bound
 
 from masst.errors import DimensionError, NonFiniteError, ValidationError
 from masst.indices import (
@@ -31,7 +32,10 @@ def test_apply_load_spectrum_equals_explicit_sum():
     resp, loads = ph(4, 2, 3), ph(2, 3)
     ref = np.array([[sum(resp[o, j, k] * loads[j, k] for j in range(2)) for k in range(3)]
                     for o in range(4)])
-    np.testing.assert_allclose(apply_load_spectrum(resp, loads), ref, rtol=1e-14)
+    # (two complex products and a sum: 4 eps of the sum of the terms' moduli)
+    scale = np.einsum("ojk,jk->ok", np.abs(resp), np.abs(loads))
+    np.testing.assert_array_less(np.abs(apply_load_spectrum(resp, loads) - ref),
+                                 4 * EPS * scale + 1e-300)
     with pytest.raises(DimensionError, match=r"\(n_outputs, n_inputs, nh\)"):
         apply_load_spectrum(resp, ph(3, 3))
     with pytest.raises(NonFiniteError, match="non-finite"):
@@ -52,17 +56,19 @@ def test_combination_is_rss_of_subindices():
     per, c = r.per_harmonic, r.combined
     # definition in the module notes: RSS per sub-index, then the GVI of those
     rss = np.sqrt(np.sum(per.subindices ** 2, axis=1))
-    np.testing.assert_allclose(c.subindices[:, 0], rss, rtol=1e-15)
-    assert c.gvi[0] == pytest.approx(rss.mean(), rel=1e-15)
+    # (root of 3 squares and a 4-term mean: 8 eps)
+    np.testing.assert_allclose(c.subindices[:, 0], rss, rtol=8 * EPS)
+    assert c.gvi[0] == pytest.approx(rss.mean(), rel=8 * EPS)
     assert c.gvi_max[0] == rss.max() and c.max_by[0] == ["cvi", "hvi", "vvi", "fvi"][
         int(np.argmax(rss))]
     assert c.gvi_min[0] <= c.bounded.lower[0] <= c.bounded.upper[0] <= c.gvi_max[0]
     # Minkowski: the combined GVI is never below the RSS of the per-harmonic GVI
-    assert c.gvi[0] >= np.sqrt(np.sum(per.gvi ** 2)) - 1e-15
+    assert c.gvi[0] >= np.sqrt(np.sum(per.gvi ** 2)) * (1 - 16 * EPS)
     assert np.isnan(c.freq_hz[0])
     # one harmonic: combining changes nothing
     one = harmonic_gvi(ROTOR_HZ, [5], **{k: np.asarray(v)[..., 1:2] for k, v in SIG.items()})
-    np.testing.assert_allclose(one.combined.subindices, one.per_harmonic.subindices, rtol=1e-15)
+    np.testing.assert_allclose(one.combined.subindices, one.per_harmonic.subindices,
+                               rtol=2 * EPS)   # sqrt(x^2) = |x| to two roundings
 
 
 def test_rms_combination_equals_time_domain_rms():
@@ -74,7 +80,10 @@ def test_rms_combination_equals_time_domain_rms():
     w = weighting("Wk", H * ROTOR_HZ)
     signal = sum(np.real(w[k] * az[k] * np.exp(2j * np.pi * H[k] * ROTOR_HZ * t))
                  for k in range(H.size))
-    assert r.combined.cvi[0] == pytest.approx(np.sqrt(np.mean(signal ** 2)), rel=1e-12)
+    # (Parseval is exact for these tones on 4096 samples per revolution; rounding: the
+    # samples' few eps and numpy's pairwise mean of 4096 squares)
+    assert r.combined.cvi[0] == pytest.approx(np.sqrt(np.mean(signal ** 2)),
+                                              rel=sum_bound(4096) + 32 * EPS)
     assert r.combined.gvi[0] == r.combined.cvi[0]
 
 

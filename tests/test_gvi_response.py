@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS
 
 from masst import Structure
 from masst.errors import (
@@ -120,9 +121,10 @@ def test_harmonic_loads_from_response_equal_manual_phasor_sum():
     ref = harmonic_gvi(rotor, [1, 2, 5], seat_z=acc[o("seat_az")], hand_col=acc[o("hand_col_az")],
                        hand_cyc=acc[o("hand_cyc_az")], eye_z=acc[o("eye_az")],
                        foot=acc[o("foot_az")])
+    # (the same phasor sums, possibly in another order: norms of 3 terms and 4-term means)
     np.testing.assert_allclose(r.per_harmonic.subindices, ref.per_harmonic.subindices,
-                               rtol=1e-14)
-    np.testing.assert_allclose(r.combined.gvi, ref.combined.gvi, rtol=1e-14)
+                               rtol=16 * EPS)
+    np.testing.assert_allclose(r.combined.gvi, ref.combined.gvi, rtol=32 * EPS)
     assert r.per_harmonic.units == "m/s^2"
     with pytest.raises(OutOfRangeError, match="harmonic 3"):
         harmonic_gvi_from_response(fr, rotor, loads, [1, 3, 5], Z_ONLY)
