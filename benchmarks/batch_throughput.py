@@ -99,13 +99,18 @@ def _sweeps(repeat: int) -> dict[str, float]:
             "python-control (slycot)": lambda: ss(s),
             "scipy.linalg.solve per frequency": scipy_solve}
     out = {}
+    from threadpoolctl import threadpool_limits
+
     for name, run in runs.items():
-        run()   # numba caches loaded, slycot imported
-        times = []
-        for _ in range(repeat if name.startswith("masst") else max(1, repeat // 2)):
-            t0 = time.perf_counter()
-            run()
-            times.append(time.perf_counter() - t0)
+        # the peers on one BLAS thread too (as masst's sweep and the batch workers run):
+        # spinning OpenBLAS threads made the per-frequency solves 100x slower under load
+        with threadpool_limits(1, user_api="blas"):
+            run()   # numba caches loaded, slycot imported
+            times = []
+            for _ in range(repeat if name.startswith("masst") else max(1, repeat // 3)):
+                t0 = time.perf_counter()
+                run()
+                times.append(time.perf_counter() - t0)
         out[name] = statistics.median(times)
     return out
 

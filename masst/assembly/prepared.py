@@ -70,6 +70,28 @@ def parameters_used(spec: Mapping) -> frozenset[str] | None:
     return frozenset(found)
 
 
+_SPECS: dict = {}   # id(spec) -> (spec, its parameters sorted or None, repr(spec))
+_SPECS_LOCK = threading.Lock()
+
+
+def _spec_summary(spec: Mapping) -> tuple:
+    """``(sorted parameters_used(spec) or None, repr(spec))``, once per specification
+    object: an assembly's component specifications are read-only (a swapped type or an
+    option study's value is a new dict), and a build asks for every component's."""
+    with _SPECS_LOCK:
+        hit = _SPECS.get(id(spec))
+    if hit is not None and hit[0] is spec:
+        return hit[1], hit[2]
+    used = parameters_used(spec)
+    summary = (None if used is None else tuple(sorted(used)),
+               None if "model" in spec else repr(spec))
+    with _SPECS_LOCK:
+        _SPECS[id(spec)] = (spec, *summary)   # the spec held: its id stays unique
+        while len(_SPECS) > 4 * _MAX_PARTS:
+            _SPECS.pop(next(iter(_SPECS)))
+    return summary
+
+
 def shared_prepared(assembly) -> PreparedAssembly:
     """The prepared assembly this process shares for ``assembly``'s file.
 
@@ -211,10 +233,10 @@ class PreparedAssembly:
 
     @staticmethod
     def _key(asm, name: str, spec: Mapping, params: Mapping[str, float]):
-        used = parameters_used(spec)
+        used, plain = _spec_summary(spec)
         if used is None:
             return None
-        values = tuple((p, params[p]) for p in sorted(used) if p in params)
+        values = tuple((p, params[p]) for p in used if p in params)
         if len(values) != len(used):
             return None   # a name that is not a parameter: let the builder report it
         file_part = None
@@ -227,5 +249,5 @@ class PreparedAssembly:
         if "model" in spec:   # a model object given in code (held by the cache entry)
             fingerprint = ("model", id(spec["model"]), repr(spec.get("rename")))
         else:                 # plain data from the file (a swapped type gives a new dict)
-            fingerprint = repr(spec)
+            fingerprint = plain
         return (str(asm.file), name, fingerprint, values, file_part)

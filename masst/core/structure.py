@@ -18,6 +18,7 @@ Bf, inputs
 
 from __future__ import annotations
 
+import math
 import threading
 import types
 from collections import OrderedDict
@@ -446,6 +447,10 @@ def _cond(M: np.ndarray) -> float:
 def _check_nodes(nodes, owner: str) -> dict[str, tuple[float, float, float]]:
     out = {}
     for node, xyz in (nodes or {}).items():
+        if type(xyz) is tuple and len(xyz) == 3 and all(type(v) is float for v in xyz) \
+                and all(map(math.isfinite, xyz)):
+            out[str(node)] = xyz   # already checked (a coupled structure's components')
+            continue
         arr = np.asarray(xyz, dtype=float)
         if arr.shape != (3,) or not np.all(np.isfinite(arr)):
             raise ValidationError(f"{owner}: node {node!r} needs 3 finite coordinates, found {xyz!r}")
