@@ -125,6 +125,10 @@ def test_cli_report_of_the_reference(tmp_path, gvi_run):
                                rtol=1e-9)
     assert "Blocked (fixed-hub) rotor loads" in page and "N*m" in page
     assert "units: m/s^2" in (out / "harmonics.csv").read_text()
+    # 330 rpm reads 5.5 Hz in the headers; the description is a sentence
+    assert "rotor_hz: 5.5\n" in (out / "harmonics.csv").read_text()
+    assert "rotor_hz: 5.5, f0_hz: 27.5\n" in (out / "nbrev.csv").read_text()
+    assert "before weighting. Representative 5/rev and 10/rev blocked hub loads" in page
     # the CSV agrees with the Python API
     with open(out / "gvi.csv", newline="") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].startswith("#")]

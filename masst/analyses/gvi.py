@@ -402,6 +402,22 @@ def band_section(band, units, in_unit, inp) -> list[str]:
     return out
 
 
+def _sentence(text: str) -> str:
+    """A free-text description as a sentence: capital first letter, closing full stop.
+
+    >>> _sentence("representative 5/rev loads (estimates)")
+    'Representative 5/rev loads (estimates).'
+    >>> _sentence("")
+    ''
+    """
+    text = (text or "").strip()
+    if not text:
+        return ""
+    if text[-1] not in ".!?":
+        text += "."
+    return text[0].upper() + text[1:]
+
+
 def loads_section(asm, harmonic, hub_loads) -> list[str]:
     """The blocked hub-load set (components, units, phases) and the indices under it."""
     from ..report.html import escape, table
@@ -417,7 +433,7 @@ def loads_section(asm, harmonic, hub_loads) -> list[str]:
         out.append(f"<p>Blocked (fixed-hub) rotor loads at node {escape(ls.node)}, global "
                    f"axes x forward, y left, z up, moments about the node; phasors "
                    f"Re(F exp(i k &Omega; t)); the responses to all components are superposed "
-                   f"before weighting. {escape(ls.description)}</p>")
+                   f"before weighting. {escape(_sentence(ls.description))}</p>")
         rows = []
         for j, k in enumerate(ls.harmonics):
             for i, comp in enumerate(HUB_LOAD_COMPONENTS):

@@ -156,6 +156,21 @@ def load_gvi(path: str | os.PathLike):
 # -- N_b/rev --------------------------------------------------------------------------
 
 
+def _readable(value: float) -> str:
+    """A header's number rounded to 12 significant digits, in its shortest repr.
+
+    A rotor speed given in rpm reads 5.5 Hz, not ``330 / 60``'s 5.499999999999999; the
+    header is for reading (the ``.h5`` file keeps the exact value).
+
+    >>> _readable(330 * 2 * 3.141592653589793 / 60 / (2 * 3.141592653589793))
+    '5.5'
+    >>> _readable(1 / 3)
+    '0.333333333333'
+    """
+    return repr(float(f"{float(value):.12g}"))
+
+
+
 def save_nbrev(summary, path: str | os.PathLike, *, force: bool = False) -> Path:
     """Write a :class:`~masst.indices.NbRevSummary` to ``.h5`` (exact) or ``.csv`` (one row
     per quantity: value, band min/max/mean), atomically."""
@@ -166,7 +181,8 @@ def save_nbrev(summary, path: str | os.PathLike, *, force: bool = False) -> Path
         return save_record_file(summary, path, "nbrev", force=force)
     s = summary
     header = ["N_b/rev summary",
-              f"n_blades: {s.n_blades}, rotor_hz: {s.rotor_hz!r}, f0_hz: {s.freq_hz!r}",
+              f"n_blades: {s.n_blades}, rotor_hz: {_readable(s.rotor_hz)}, "
+              f"f0_hz: {_readable(s.freq_hz)}",
               f"band: +-{100 * s.band:g} % = {s.band_hz[0]!r}..{s.band_hz[1]!r} Hz",
               f"envelope at f0: max by {s.max_by}, min by {s.min_by}",
               f"exact: {s.exact}, convention: {s.convention}, "
@@ -203,7 +219,7 @@ def save_harmonics(result, path: str | os.PathLike, *, force: bool = False) -> P
     cols += [("max_by", np.append(p.max_by, c.max_by)),
              ("min_by", np.append(p.min_by, c.min_by))]
     return save_table_csv(cols, path, [f"GVI at rotor harmonics, rotor_hz: "
-                                       f"{result.rotor_hz!r}", *gvi_header(p)],
+                                       f"{_readable(result.rotor_hz)}", *gvi_header(p)],
                           kind="harmonics", force=force)
 
 
