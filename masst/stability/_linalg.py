@@ -18,6 +18,8 @@ of a few dozen states, see ``benchmarks/pipeline.py``).
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -103,7 +105,12 @@ class HessenbergEvaluator:
             kernel.hessenberg_points(self._Hc, self._Cc, self._Bc, self._Dc,
                                      np.array([s.real]), np.array([s.imag]), out, pivmin)
             out = out[:, :, 0]
-            if not np.isfinite(out).all():
+            if p * m == 1:   # SISO loops: a scalar test costs a tenth of the array one
+                v = out[0, 0]
+                finite = math.isfinite(v.real) and math.isfinite(v.imag)
+            else:
+                finite = bool(np.isfinite(out).all())
+            if not finite:
                 return np.full(self.D.shape, np.inf, dtype=complex)
             return out
         M = -self.H.astype(complex)
@@ -177,8 +184,10 @@ class HessenbergEvaluator:
         return X
 
 
+@functools.cache
 def _hessenberg_kernel():
-    """The compiled Hessenberg solves of :mod:`masst.sweep` (:mod:`masst.sweep.linalg`)."""
+    """The compiled Hessenberg solves of :mod:`masst.sweep` (:mod:`masst.sweep.linalg`),
+    imported once (point evaluations call this thousands of times)."""
     from ..sweep import linalg
 
     return linalg
@@ -415,7 +424,11 @@ def closed_loop_matrix(A, B, C, D, gain: float = 1.0, owner: str = "loop") -> np
         return A.copy()
     D = np.asarray(D, dtype=float)
     W = np.eye(D.shape[0]) + gain * D
-    cond = np.linalg.cond(W)
+    if W.shape == (1, 1):   # SISO: the SVD's sigma_max / sigma_min of one entry: 1, inf at 0
+        w = float(W[0, 0])
+        cond = float("inf") if w == 0.0 else 1.0 if math.isfinite(w) else float("nan")
+    else:
+        cond = np.linalg.cond(W)
     if not np.isfinite(cond) or cond > 1e12:
         raise AlgebraicLoopError(f"{owner}: I + {gain:g} D is singular (condition {cond:.3g}); "
                                  f"the closed loop is ill-posed at this gain")

@@ -390,8 +390,9 @@ def _unit_grid(lp: _Loop, freq_hz) -> _Grid:
         vals[0] = base.at(0.0).real
     grid, vals = refine_grid(grid, vals, base, lambda v: v)
     # phase crossings: Im L / |L| = 0 where Re L < 0 (the same for every gain > 0)
+    at = _memo(base.at)
     phase_roots = tuple((r, d) for r, d in _roots(lambda x: (lambda v: v.imag / abs(v))(
-        base.at(x)), grid, _sin_phase(vals)) if base.at(r).real < 0)
+        at(x)), grid, _sin_phase(vals), _crosses_right_half(vals)) if at(r).real < 0)
     for arr in (grid, vals):
         arr.setflags(write=False)
     out = lp.grids[key] = _Grid(grid, vals, phase_roots)
@@ -424,11 +425,46 @@ def phase_crossings(lp: _Loop, freq_hz=None) -> tuple[Crossing, ...]:
     return tuple(_phase_crossings(lp, ug, lp.gain * ug.values))
 
 
-def _roots(fun, w: np.ndarray, vals: np.ndarray) -> list[tuple[float, int]]:
-    """Sign changes of ``vals`` on the grid refined by brentq: (omega, direction)."""
+def _memo(at):
+    """``at`` remembering its values: root finding evaluates the bracket ends again, and
+    the root once more (the same point, the same value)."""
+    seen = {}
+
+    def value(x):
+        x = float(x)
+        v = seen.get(x)
+        if v is None:
+            v = seen[x] = at(x)
+        return v
+    return value
+
+
+#: the refinement's largest phase step between grid neighbours (deg, :func:`refine_grid`)
+_RESOLVED_DEG = 5.0
+
+
+def _crosses_right_half(vals: np.ndarray) -> np.ndarray:
+    """Per grid interval: both ends in the open right half plane and the phase step
+    resolved (at most the refinement's 5 deg), so a sign change of ``Im L`` there is a
+    crossing of the positive real axis, not a phase crossing (``Re L < 0`` would need a
+    phase swing of more than 90 deg between the ends)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.abs(np.angle(vals[1:] / vals[:-1], deg=True))
+    return (vals.real[:-1] > 0) & (vals.real[1:] > 0) & (step <= _RESOLVED_DEG)
+
+
+def _roots(fun, w: np.ndarray, vals: np.ndarray,
+           skip: np.ndarray | None = None) -> list[tuple[float, int]]:
+    """Sign changes of ``vals`` on the grid refined by brentq: (omega, direction).
+
+    ``skip`` (per interval, optional): sign changes known not to be wanted, left out.
+    """
     out = []
     s = np.sign(vals)
-    for i in np.nonzero(s[:-1] * s[1:] < 0)[0]:
+    change = s[:-1] * s[1:] < 0
+    if skip is not None:
+        change &= ~skip
+    for i in np.nonzero(change)[0]:
         # the grid may come from another evaluator: bracket with the exact function
         fa, fb = fun(w[i]), fun(w[i + 1])
         direction = int(np.sign(vals[i + 1] - vals[i]))
@@ -520,8 +556,9 @@ def _margins_of(lp: _Loop, freq_hz=None) -> Margins:
     # gain crossings: ln|L| = 0
     with np.errstate(divide="ignore"):
         logmag = np.log(np.abs(vals))
-    gain_roots = _roots(lambda x: float(np.log(abs(lp.at(x)))), grid, logmag)
-    crossings = [Crossing("gain", r / (2 * np.pi), lp.at(r), d) for r, d in gain_roots]
+    at = _memo(lp.at)
+    gain_roots = _roots(lambda x: float(np.log(abs(at(x)))), grid, logmag)
+    crossings = [Crossing("gain", r / (2 * np.pi), at(r), d) for r, d in gain_roots]
     crossings += _phase_crossings(lp, ug, vals)
     crossings.sort(key=lambda c: (c.freq_hz, c.kind))
 
@@ -546,7 +583,7 @@ def _margins_of(lp: _Loop, freq_hz=None) -> Margins:
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
     sm, f_sm = float(dist[i]), float(grid[i] / (2 * np.pi))
     if hi > lo:
-        res = scipy.optimize.minimize_scalar(lambda x: abs(1.0 + lp.at(x)), bounds=(lo, hi),
+        res = scipy.optimize.minimize_scalar(lambda x: abs(1.0 + at(x)), bounds=(lo, hi),
                                              method="bounded", options={"xatol": 1e-12 * hi})
         if res.fun < sm:
             sm, f_sm = float(res.fun), float(res.x / (2 * np.pi))
