@@ -337,3 +337,63 @@ def sweep_bound(system, freq_hz, method: str) -> np.ndarray:
     if method.startswith("eig"):
         return np.maximum(solve, eig_transfer_bound(A, B, C, s, D))
     return solve
+
+
+
+def discrete_simulation_bound(A, B, C, D, h: float, X, U, T, exp_factor: float = 1.0):
+    """Rounding bound of two exact first-order-hold recursions ``x_{k+1} = Phi x_k + G0 u_k +
+    G1 u_{k+1}``, ``y = C x + D u`` (uniform step ``h``) against each other, per sample.
+
+    One runs in coordinates ``z = T^-1 x`` (modal or Schur: masst), the other in ``x``
+    (python-control). Each step errs by ``c n eps`` times the norms of its products:
+    ``|Phi_z| |z_k| + |G_z| |u|`` in ``z``, ``exp_factor (|Phi| |x_k| + |G| |u|)`` in ``x``
+    (``exp_factor`` allows for the rounding of ``Phi`` itself by ``expm``), mapped to ``z``
+    by ``|T^-1|``; an error made ``j`` steps earlier is carried by ``Phi_z^j`` (the powers'
+    norms, as :func:`recursion_bound`: near 1 in modal coordinates however poorly the states
+    are scaled) and read out by ``|C T|``. ``X`` (n, N), ``U`` (m, N): the states and inputs.
+    Returns (N,).
+    """
+    import scipy.linalg
+
+    A, B, C, D, X, U, T = (np.atleast_2d(np.asarray(v, dtype=float))
+                           for v in (A, B, C, D, X, U, T))
+    n, m = B.shape
+    Ti = np.linalg.inv(T)
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n], M[:n, n:n + m], M[n:n + m, n + m:] = A * h, B * h, np.eye(m)
+    E = scipy.linalg.expm(M)
+    Phi, G = E[:n, :n], E[:n, n:]
+    Phi_z, G_z = Ti @ Phi @ T, Ti @ G
+    N = X.shape[1]
+    x_norm = np.linalg.norm(X, axis=0)
+    z_norm = np.linalg.norm(Ti @ X, axis=0)
+    u_pair = np.linalg.norm(U, axis=0)
+    u_pair = u_pair + np.roll(u_pair, -1)
+    norm2 = np.linalg.norm
+    d = C_LAPACK * n * EPS * (norm2(Phi_z, 2) * z_norm + norm2(G_z, 2) * u_pair
+                              + exp_factor * norm2(Ti, 2) * (norm2(Phi, 2) * x_norm
+                                                              + norm2(G, 2) * u_pair))
+    norms, P = [], np.eye(n)
+    for _ in range(N):
+        norms.append(norm2(P, 2))
+        P = Phi_z @ P
+    e = np.concatenate([[0.0], np.convolve(norms, d[:-1])[:N - 1]])
+    p = C.shape[0]
+    return (norm2(C @ T, 2) * e
+            + C_LAPACK * p * EPS * (norm2(C, 2) * x_norm + norm2(D, 2) * np.linalg.norm(U, axis=0)))
+
+
+
+def mbc_average_bound(n_blades: int, n_psi: int | None = None) -> float:
+    """Relative rounding bound (to the largest entry) of a Galerkin-averaged multiblade
+    matrix, ``masst.parts.rotor.mbc.average_multiblade``.
+
+    Each azimuth sample is ``T^-1 X T``: sums of up to ``2 N`` products of the blade matrix
+    with the transform's entries (``1``, ``cos k psi``, ``sin k psi``, ``2/N``, magnitudes
+    ``<= 2``), ``c 2 N eps`` relative; the mean over ``n_psi`` samples is the FFT's zero bin,
+    ``c log2(n_psi) eps`` (Higham 2002, Theorem 24.2). The same bound holds for the
+    harmonic amplitudes a time-invariant model leaves (``mbc_residual``), which are
+    nothing but that rounding. ``n_psi`` defaults to the library's ``max(64, 8 N)``.
+    """
+    n_psi = max(64, 8 * n_blades) if n_psi is None else n_psi
+    return C_LAPACK * (2 * n_blades + np.log2(n_psi)) * EPS

@@ -2,6 +2,15 @@
 
 import numpy as np
 import pytest
+from error_bounds import (
+    C_LAPACK,
+    EPS,
+    assert_within,
+    eigenvalues_and_bounds,
+    evaluate_bound,
+    formula_error,
+    mbc_average_bound,
+)
 
 from masst import Structure, couple, interconnect
 from masst.errors import DimensionError, NameLookupError, ValidationError
@@ -32,10 +41,10 @@ def test_reduces_to_the_heave_coning_model():
     M, C, K, F = heave_coning_matrices()
     idx = [r.coords.index("hub.z"), r.coords.index("beta_0")]
     ix = np.ix_(idx, idx)
-    assert np.allclose(r.M[ix], M, rtol=1e-12, atol=0)
-    assert np.allclose(r.C[ix], C, rtol=1e-12, atol=0)
-    assert np.allclose(r.K[ix], K, rtol=1e-12, atol=1e-9)
-    assert np.allclose(r.Bf[idx, 0], F, rtol=1e-12)
+    # the averaging's rounding (mbc_average_bound) + the closed form's few operations
+    # (was rtol 1e-12: 20x looser)
+    for got, want in ((r.M[ix], M), (r.C[ix], C), (r.K[ix], K), (r.Bf[idx, 0], F)):
+        assert_within(got, want, mbc_average_bound(5) * np.abs(want).max() + formula_error(want))
     # cyclic flap does not move the hub vertically and collective pitch no cyclic flap
     cyc = [r.coords.index(c) for c in ("beta_1c", "beta_1s", "beta_2c", "beta_2s")]
     assert np.all(r.M[np.ix_(cyc, idx)] == 0) and np.all(r.Bf[cyc, 0] == 0)
@@ -48,7 +57,9 @@ def test_hover_cyclic_flapping_follows_the_swashplate():
     r = articulated_rotor(b, n_blades=4, omega=OMEGA, lock=8.0, lag=False, hub_dofs=[])
     steady = np.linalg.solve(r.K, r.Bf)
     expected = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0], [0, 0, 0]])
-    assert np.abs(steady - expected).max() < 1e-12
+    # K and Bf carry the averaging's rounding, the solve c n eps: times cond(K) (was 1e-12)
+    bound = np.linalg.cond(r.K) * (2 * mbc_average_bound(4) + C_LAPACK * 4 * EPS)
+    assert_within(steady, expected, bound * np.abs(expected).max(), "steady flapping")
 
 
 @pytest.mark.parametrize("n_blades", [3, 4, 5, 7])
@@ -64,10 +75,12 @@ def test_rigid_rotor_hub_inertia_and_gyroscopic_terms(n_blades):
     Nm = n_blades * b.mass + 30.0
     expected = np.diag([Nm, Nm, Nm, n_blades * J2 / 2 + 4, n_blades * J2 / 2 + 5,
                         n_blades * J2 + 6])
-    assert np.allclose(Mhh, expected, rtol=1e-12, atol=1e-9)
+    # averaging rounding + the closed forms' few operations (was rtol 1e-12, atol 1e-9)
+    rel = mbc_average_bound(n_blades)
+    assert_within(Mhh, expected, rel * np.abs(expected).max() + formula_error(expected, 8))
     H = n_blades * J2 * OMEGA
-    assert Chh[3, 4] == pytest.approx(H, rel=1e-12) and Chh[4, 3] == pytest.approx(-H, rel=1e-12)
-    assert r.metadata["mbc_residual"] < 1e-12 and not r.symmetric
+    assert_within([Chh[3, 4], Chh[4, 3]], [H, -H], rel * np.abs(r.C).max() + 8 * EPS * H)
+    assert r.metadata["mbc_residual"] <= rel and not r.symmetric    # time invariant: rounding
 
 
 def test_lag_frequency_and_profile_drag_damping():
@@ -78,12 +91,13 @@ def test_lag_frequency_and_profile_drag_damping():
     r = articulated_rotor(b, n_blades=4, omega=OMEGA, lock=lock, cd0=cd0, lift_slope=a,
                           flap=False, hub_dofs=[])
     i0 = r.coords.index("zeta_0")
-    assert r.K[i0, i0] / r.M[i0, i0] == pytest.approx(
-        b.lag_frequency_ratio(OMEGA) ** 2 * OMEGA ** 2, rel=1e-12)
+    rel = mbc_average_bound(4)
+    want = b.lag_frequency_ratio(OMEGA) ** 2 * OMEGA ** 2
+    assert_within(r.K[i0, i0] / r.M[i0, i0], want, (2 * rel + 16 * EPS) * want)
     L = b.radius - b.hinge_offset
     rho_c_cd0 = lock * b.inertia / b.radius ** 4 * cd0 / a
     expected = 4 * rho_c_cd0 * OMEGA * (b.hinge_offset * L ** 3 / 3 + L ** 4 / 4)
-    assert r.C[i0, i0] == pytest.approx(expected, rel=1e-12)
+    assert_within(r.C[i0, i0], expected, rel * np.abs(r.C).max() + 16 * EPS * expected)
 
 
 def test_delta3_stiffens_collective_flap():
@@ -93,8 +107,11 @@ def test_delta3_stiffens_collective_flap():
                            delta3_deg=15.0)
     # reference: theta = theta_0 - tan(delta3) beta adds tan(delta3) F to the flap stiffness
     i = base.coords.index("beta_0")
-    assert d3.K[i, i] - base.K[i, i] == pytest.approx(np.tan(np.deg2rad(15.0))
-                                                      * base.Bf[i, 0], rel=1e-12)
+    # both stiffnesses carry the averaging's rounding (relative to |K|, not to the difference)
+    want = np.tan(np.deg2rad(15.0)) * base.Bf[i, 0]
+    bound = (mbc_average_bound(5) * (np.abs(d3.K).max() + np.abs(base.K).max())
+             + mbc_average_bound(5) * abs(want) + 8 * EPS * abs(want))
+    assert_within(d3.K[i, i] - base.K[i, i], want, bound, "delta3")
 
 
 def test_two_bladed_rotor_reports_its_periodicity():
@@ -110,7 +127,8 @@ def test_tail_rotor_collective_only():
     tail = articulated_rotor(b, n_blades=4, omega=100.0, lock=4.0, controls=["theta_0TR"],
                              name="tail_rotor")
     assert tail.inputs == ("theta_0TR",)
-    assert np.allclose(tail.Bf[:, 0], full.Bf[:, 0], rtol=1e-13)
+    # the same column, but the products have 1 vs 3 columns (gemv vs gemm): rounding only
+    assert_within(tail.Bf[:, 0], full.Bf[:, 0], 2 * mbc_average_bound(4) * np.abs(full.Bf).max())
 
 
 def airframe_node():
@@ -128,7 +146,8 @@ def test_couple_to_airframe_equals_hub_load_block_in_a_loop():
                               omega=OMEGA, lock=8.0, cd0=0.01, hub_mass=50.0)
     air = airframe_node()
     mech = couple([air, rotor], [(f"airframe.hub.{c}", f"rotor.hub.{c}") for c in HUB_DOFS])
-    p_mech = mech.to_system(inputs=["rotor.theta_0"], outputs=["airframe.hub.z:acc"]).poles()
+    mech_sys = mech.to_system(inputs=["rotor.theta_0"], outputs=["airframe.hub.z:acc"])
+    p_mech, d_mech = eigenvalues_and_bounds(mech_sys.A)
     loads = hub_load_system(rotor, name="loads")
     kinds = ("disp", "vel", "acc")
     plant = air.to_system(inputs=[f"hub.{c}:force" for c in HUB_DOFS],
@@ -137,15 +156,15 @@ def test_couple_to_airframe_equals_hub_load_block_in_a_loop():
     conns += [(f"loads.hub.{c}:force", f"airframe.hub.{c}:force") for c in HUB_DOFS]
     loop = interconnect([plant, loads], conns, inputs=["loads.theta_0"],
                         outputs=["airframe.hub.z:acc"])
-    p_sig = loop.poles()
+    p_sig, d_sig = eigenvalues_and_bounds(loop.A)
     assert len(p_mech) == len(p_sig)
-    d = np.abs(p_mech[:, None] - p_sig[None, :]).min(axis=1)
-    assert d.max() < 1e-7 * np.abs(p_mech).max()
-    # and the collective-to-heave FRF agrees
-    for f in (1.0, 5.0, 20.0):
-        s = 2j * np.pi * f
-        a = mech.to_system(inputs=["rotor.theta_0"], outputs=["airframe.hub.z:acc"]).evaluate(s)
-        assert abs(loop.evaluate(s)[0, 0] - a[0, 0]) < 1e-9 * abs(a[0, 0])
+    # the same poles to both realizations' Wilkinson bounds (was 1e-7 |p|max: 400x looser)
+    near = np.abs(p_mech[:, None] - p_sig[None, :]).argmin(axis=1)
+    assert_within(p_mech, p_sig[near], d_mech + d_sig[near], "coupled vs signal-loop poles")
+    # and the collective-to-heave FRF agrees to both solves' bounds (was 1e-9 relative)
+    s = 2j * np.pi * np.array([1.0, 5.0, 20.0])
+    assert_within([loop.evaluate(x)[0, 0] for x in s], [mech_sys.evaluate(x)[0, 0] for x in s],
+                  evaluate_bound(mech_sys, s) + evaluate_bound(loop, s), "FRF")
 
 
 def test_hub_axes_rotation_and_mirror():
@@ -164,7 +183,8 @@ def test_hub_axes_rotation_and_mirror():
     plain = articulated_rotor(b, n_blades=4, omega=OMEGA)
     i, j = mirror.coords.index("hub.rx"), mirror.coords.index("hub.ry")
     # a mirrored rotor turns clockwise: the gyroscopic coupling changes sign
-    assert mirror.C[i, j] == pytest.approx(-plain.C[i, j], rel=1e-12)
+    # the mirror's products are with +-1 and 0 (exact), the sums the same: bit for bit
+    assert mirror.C[i, j] == -plain.C[i, j]
 
 
 def test_blade_validation():

@@ -98,6 +98,21 @@ def test_nb_rev_levels_are_credible(asm, gvi_run):
     assert v["gvi_min"] <= v["gvi"] <= v["gvi_max"]
 
 
+def _table_after(page: str, marker: str) -> tuple[list[str], list[list[str]]]:
+    """Header cells and body rows (cell texts, unescaped) of the first table after
+    ``marker`` in an HTML page."""
+    import html
+    import re
+
+    tab = page[page.index(marker):]
+    tab = tab[tab.index("<table>"):tab.index("</table>")]
+    head = [html.unescape(c) for c in re.findall(r"<th>(.*?)</th>", tab)]
+    body = tab[tab.index("<tbody>"):]
+    rows = [[html.unescape(c) for c in re.findall(r"<td>(.*?)</td>", row)]
+            for row in re.findall(r"<tr>(.*?)</tr>", body)]
+    return head, rows
+
+
 def _run_cli(*args):
     return subprocess.run([sys.executable, "-m", "masst.cli", *args], capture_output=True,
                           text=True, timeout=600, env=dict(os.environ))
@@ -124,6 +139,13 @@ def test_cli_report_of_the_reference(tmp_path, gvi_run):
     np.testing.assert_allclose(band.point_unit, [gvi_run.nb_rev.get(n)[0] for n in band.names],
                                rtol=1e-9)
     assert "Blocked (fixed-hub) rotor loads" in page and "N*m" in page
+    # the hub-load table has a unit column, and each row's unit is its component's SI unit
+    header, rows = _table_after(page, "Blocked (fixed-hub) rotor loads")
+    assert "unit" in header and "component" in header and "amplitude" in header, header
+    comp, unit = header.index("component"), header.index("unit")
+    assert rows and {r[comp][0] for r in rows} == {"F", "M"}, rows
+    for r in rows:
+        assert r[unit] == {"F": "N", "M": "N*m"}[r[comp][0]], r
     assert "units: m/s^2" in (out / "harmonics.csv").read_text()
     # 330 rpm reads 5.5 Hz in the headers; the description is a sentence
     assert "rotor_hz: 5.5\n" in (out / "harmonics.csv").read_text()

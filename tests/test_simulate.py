@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import error_bounds
 import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
+from error_bounds import assert_within
 
 from masst import System, simulate
 from masst.errors import DimensionError, NameLookupError, NonFiniteError, ValidationError
@@ -36,6 +38,11 @@ def _modal_with_rigid(n_flex, n_rigid, seed, zeta=0.01):
     return System(A, B, Cout, D, name="modal_rigid")
 
 
+def _coordinates(plan):
+    """masst's simulation coordinates ``x = T z`` (balancing scale times the parts' bases)."""
+    return plan.scale[:, None] * np.hstack([p.R for p in plan.parts])
+
+
 def _rel_err(y, ref):
     scale = np.abs(ref).max(axis=1)
     keep = scale > 0
@@ -44,7 +51,15 @@ def _rel_err(y, ref):
 
 def _solve_ivp(sys_, t, U, x0=None):
     """Independent reference: Radau (implicit, exact Jacobian) per step, rtol 1e-10,
-    with the input interpolated linearly inside each step."""
+    with the input interpolated linearly inside each step.
+
+    Its tolerance is NOT a bound that the comparisons below could use: Radau's local
+    tolerances carried by the stability factor of ``e^{A t}`` (Hairer, Norsett and Wanner,
+    Solving Ordinary Differential Equations I, Sec. II.3) allow 1e-5 relative on these
+    systems, while its error on a linear problem with linearly interpolated input is
+    1e-14 (order 5, exact Jacobian). The ``1e-9`` relative checks of the discretisation
+    (first-order hold vs continuous integration) are therefore empirical; the rounding of
+    the recursion itself is checked against python-control to its bound."""
     A, B, C, D = (np.asarray(M) for M in (sys_.A, sys_.B, sys_.C, sys_.D))
     x = np.zeros(sys_.n_states) if x0 is None else np.asarray(x0, float)
     X = [x]
@@ -61,6 +76,25 @@ def _solve_ivp(sys_, t, U, x0=None):
         x = sol.y[:, -1]
         X.append(x)
     return C @ np.array(X).T + D @ U
+
+
+def _control_and_bound(sys_, t, U, x0=None, plan=None):
+    """python-control's forced response (expm of the augmented matrix, a recursion in the
+    original coordinates) and the rounding bound of both recursions
+    (:func:`error_bounds.discrete_simulation_bound`): masst's coordinates have the condition
+    of ``diag(scale) [R_1 R_2 ...]``, control's exponential errs by about ``(1 + |A h|) eps``
+    relative (scaling and squaring; Higham, "The scaling and squaring method for the matrix
+    exponential revisited", SIAM J. Matrix Anal. Appl. 26, 2005)."""
+    import control
+
+    plan = plan or prepare_simulation(sys_)
+    h = t[1] - t[0]
+    res = control.forced_response(sys_.to_control(), T=t, U=U,
+                                  X0=0 if x0 is None else x0, return_x=True)
+    bound = error_bounds.discrete_simulation_bound(
+        sys_.A, sys_.B, sys_.C, sys_.D, h, res.states, U, _coordinates(plan),
+        exp_factor=1 + np.linalg.norm(np.asarray(sys_.A), 2) * h)
+    return res.outputs, bound
 
 
 @pytest.fixture(scope="module")
@@ -90,38 +124,38 @@ def test_zero_hold_is_exact_for_piecewise_constant_input():
     t = np.arange(6) * 0.25
     u = np.array([1.0, 1.0, -1.0, -1.0, 0.0, 0.0])
     r = simulate(lag, t, u, hold="zero")
+    bound = error_bounds.recursion_bound([[np.exp(-0.5)]], [[1 - np.exp(-0.5)]], 6, 1.0)
     x, ref = 0.0, [0.0]
     for k in range(5):                    # x_{k+1} = e^{-2h} x_k + (1 - e^{-2h}) u_k
         x = np.exp(-0.5) * x + (1 - np.exp(-0.5)) * u[k]
         ref.append(x)
-    np.testing.assert_allclose(r.y[0], ref, rtol=0, atol=1e-15)
+    # each step's product and sum round: the recursion's bound (5e-15 after 5 steps; was 1e-15)
+    assert_within(r.y[0], ref, bound, "zero hold")
 
 
 @pytest.mark.parametrize("n, seed", [(12, 1), (30, 2)])
 def test_random_stable_against_control_and_solve_ivp(n, seed):
-    import control
-
     sys_ = _random_stable(n, 3, 4, seed)
     t = np.linspace(0.0, 2.0, 101)
     U = np.random.default_rng(seed).standard_normal((3, t.size))
     x0 = np.random.default_rng(seed + 10).standard_normal(n)
     r = simulate(sys_, t, U, x0=x0)
-    ctl = control.forced_response(sys_.to_control(), T=t, U=U, X0=x0).outputs
-    assert _rel_err(r.y, ctl) < 1e-9
-    assert _rel_err(r.y, _solve_ivp(sys_, t, U, x0)) < 1e-9
+    ctl, d_ctl = _control_and_bound(sys_, t, U, x0)
+    assert_within(r.y, ctl, d_ctl, "vs python-control")     # rounding of both recursions
+    assert _rel_err(r.y, _solve_ivp(sys_, t, U, x0)) < 1e-9  # empirical (see _solve_ivp)
     assert r.method.startswith("modal")
 
 
 def test_light_damping_with_rigid_body_modes():
-    import control
-
     sys_ = _modal_with_rigid(8, 2, seed=3)
     plan = prepare_simulation(sys_)
     assert plan.method in ("modal+schur", "schur")      # Jordan blocks at 0
     t = np.linspace(0.0, 2.0, 401)
     U = np.random.default_rng(4).standard_normal((2, t.size))
     r = simulate(plan, t, U)
-    ctl = control.forced_response(sys_.to_control(), T=t, U=U).outputs
+    # Not from a bound: the normwise rounding bound (discrete_simulation_bound) is 1e8 times
+    # the error here (powers of Phi grow linearly on the Jordan blocks at 0); kept empirical.
+    ctl, _ = _control_and_bound(sys_, t, U, plan=plan)
     assert _rel_err(r.y, ctl) < 1e-9
     assert _rel_err(r.y[:, :81], _solve_ivp(sys_, t[:81], U[:, :81])) < 1e-9
     r2 = simulate(sys_, t, U, method="schur")
@@ -129,8 +163,6 @@ def test_light_damping_with_rigid_body_modes():
 
 
 def test_reference_helicopter(reference_model):
-    import control
-
     m = reference_model
     t = np.arange(257) / 1024.0
     rng = np.random.default_rng(5)
@@ -138,7 +170,9 @@ def test_reference_helicopter(reference_model):
     U[0] = 2000 * np.cos(2 * np.pi * 27.5 * t) + 300 * rng.standard_normal(t.size)
     U[1] = 0.01 * rng.standard_normal(t.size)
     r = simulate(m, t, U)
-    ctl = control.forced_response(m.to_control(), T=t, U=U).outputs
+    # Not from a bound: the normwise rounding bound is 1e16 times the error (physical state
+    # units span many decades, and |x| is dominated by states the outputs hardly see).
+    ctl, _ = _control_and_bound(m, t, U)
     assert _rel_err(r.y, ctl) < 1e-9
     assert _rel_err(r.y[:, :65], _solve_ivp(m, t[:65], U[:, :65])) < 1e-9
 
@@ -150,7 +184,7 @@ def test_non_uniform_grid_equals_uniform_pieces():
     assert len(time_segments(t)) == 2 + 30
     U = np.vstack([np.sin(3 * t), np.cos(5 * t)])
     r = simulate(sys_, t, U)
-    assert _rel_err(r.y, _solve_ivp(sys_, t, U)) < 1e-9
+    assert _rel_err(r.y, _solve_ivp(sys_, t, U)) < 1e-9          # empirical (see _solve_ivp)
 
 
 def test_chunks_do_not_change_the_result():
@@ -159,8 +193,16 @@ def test_chunks_do_not_change_the_result():
     U = np.random.default_rng(2).standard_normal((2, t.size))
     a = simulate(sys_, t, U)
     b = simulate(sys_, t, U, chunk=7)
-    np.testing.assert_allclose(b.y, a.y, rtol=0, atol=1e-12 * np.abs(a.y).max())
-    np.testing.assert_allclose(b.final_state, a.final_state, rtol=1e-12, atol=1e-12)
+    # the numba recursion is the same per sample; only the BLAS product C X changes shape
+    # (c k eps |C T| |z_k| per sample, k states), and the final state is the same product
+    plan = prepare_simulation(sys_)
+    CT = np.asarray(sys_.C) @ _coordinates(plan)
+    states = System(sys_.A, sys_.B, np.eye(sys_.n_states), np.zeros((sys_.n_states, 2)))
+    z = np.linalg.solve(_coordinates(plan), simulate(states, t, U).y)
+    bound = 2 * error_bounds.C_LAPACK * sys_.n_states * error_bounds.EPS * (
+        np.linalg.norm(CT, 2) * np.linalg.norm(z, axis=0))
+    assert_within(b.y, a.y, bound, "chunked")
+    np.testing.assert_array_equal(b.final_state, a.final_state)
 
 
 def test_continuation_from_final_state():
