@@ -5,6 +5,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import (
+    C_LAPACK,
+    EPS,
+    assert_within,
+    eigenvalues_and_bounds,
+    formula_error,
+    mbc_average_bound,
+)
 
 from masst.errors import DimensionError, ValidationError
 from masst.parts.rotor import (
@@ -12,6 +20,7 @@ from masst.parts.rotor import (
     coincidence_speeds,
     floquet_exponents,
     ground_resonance_model,
+    ground_resonance_rotating,
     monodromy,
     stability_sweep,
 )
@@ -44,6 +53,23 @@ def coleman_matrices(omega, c_lag, hub_damping=True):
     return M, C, K
 
 
+def _abscissa_bound(omega):
+    """Bound on the largest real part of an undamped (neutrally stable) sweep point: the
+    eigenvalues' Wilkinson bounds plus the averaged M, C, K's rounding (relative
+    ``mbc_average_bound`` at the sweep's 4 N + 8 samples, through ``M^-1``: cond(M))
+    carried by each eigenvalue's condition number."""
+    m = ground_resonance_rotating(D, omega=omega, lag_dampers=[0.0] * 4, hub_damping=False)
+    from masst.parts.rotor.mbc import average_multiblade
+
+    model = average_multiblade(lambda p: m(p)[0], lambda p: m(p)[1], lambda p: m(p)[2],
+                               n_blades=4, omega=omega, n_fixed=2, n_psi=24)
+    A = first_order(model.M, model.C, model.K)
+    lam, d = eigenvalues_and_bounds(A)
+    kappa = d / (C_LAPACK * A.shape[0] * EPS * np.linalg.norm(A, 2))
+    pert = 3 * mbc_average_bound(4, 24) * np.linalg.cond(model.M) * np.linalg.norm(A, 2)
+    return float((d + kappa * pert).max())
+
+
 def first_order(M, C, K):
     n = M.shape[0]
     return np.block([[np.zeros((n, n)), np.eye(n)],
@@ -56,23 +82,31 @@ def test_model_equals_hand_derived_coleman_equations(omega, factor):
     M, C, K = coleman_matrices(omega, factor * D.c_lag)
     assert s.coords == ("zeta_0", "zeta_1c", "zeta_1s", "zeta_d", "hub.x", "hub.y")
     for got, want in ((s.M, M), (s.C, C), (s.K, K)):
-        assert np.allclose(got, want, rtol=1e-12, atol=1e-9 * np.abs(want).max())
+        # the averaging's rounding (articulated_rotor) + the hand form's few operations and
+        # the hub's added masses (was rtol 1e-12, atol 1e-9 max)
+        assert_within(got, want, mbc_average_bound(4) * np.abs(want).max() + formula_error(want))
 
 
 def test_stable_with_the_nominal_damper():
     # Hammond's rotor is free of ground resonance with its dampers (1 to 60 rad/s)
     sweep = stability_sweep(np.linspace(1.0, 60.0, 60))
     assert sweep.growth_rate.max() < -0.02
-    assert sweep.unstable_bands() == [] and sweep.mbc_residual.max() < 1e-12
+    # an isotropic rotor is exactly time invariant in MBC: the residual is rounding (was 1e-12)
+    assert sweep.unstable_bands() == []
+    assert sweep.mbc_residual.max() <= mbc_average_bound(4, n_psi=4 * 4 + 8)
 
 
 def test_undamped_rotor_has_instability_bands_at_the_coincidence_speeds():
     # Coleman's case: no lag dampers, no hub dampers. Instability only in bands
     # around the speeds where |Omega - omega_lag| equals a hub frequency.
     coin = coincidence_speeds()
-    assert coin.nu_lag == pytest.approx(np.sqrt(0.3048 * 289.1 / 1084.7), rel=1e-14)
+    # a product, a quotient and a root on each side: 4 eps each (was rel 1e-14)
+    nu = np.sqrt(0.3048 * 289.1 / 1084.7)
+    assert_within(coin.nu_lag, nu, 8 * EPS * nu)
     hub = np.sqrt([D.k_x / (D.m_x + 4 * D.blade_mass), D.k_y / (D.m_y + 4 * D.blade_mass)])
-    assert np.allclose(coin.omega, hub / (1 - coin.nu_lag), rtol=1e-14)
+    want = hub / (1 - coin.nu_lag)
+    # ... and 1 - nu (nu = 0.29: no cancellation) and the quotient (was rtol 1e-14)
+    assert_within(coin.omega, want, 16 * EPS * want)
     sweep = stability_sweep(np.arange(10.0, 40.01, 0.5), lag_dampers=[0.0] * 4,
                             hub_damping=False)
     bands = sweep.unstable_bands()
@@ -81,7 +115,10 @@ def test_undamped_rotor_has_instability_bands_at_the_coincidence_speeds():
         assert lo < star < hi
     # outside the bands the undamped system is neutrally stable
     outside = np.array([not any(lo <= w <= hi for lo, hi in bands) for w in sweep.omega])
-    assert np.abs(sweep.growth_rate[outside]).max() < 1e-8
+    # zero real parts to each point's Wilkinson bound, with the averaging's rounding of
+    # M, C, K carried through M^-1 (was 1e-8)
+    bound = [_abscissa_bound(w) for w in sweep.omega[outside]]
+    assert_within(sweep.growth_rate[outside], 0.0, bound, "neutral stability")
     # the unstable mode's frequency is the regressive lag frequency near the coincidence
     i = int(np.argmin(np.abs(sweep.omega - coin.omega[1])))
     lam = sweep.exponents[i][np.argmax(sweep.exponents[i].real)]
@@ -134,7 +171,11 @@ def test_coincidence_with_a_lag_spring():
     for w_hub, om in zip(coin.hub_frequency, coin.omega, strict=True):
         w_lag = np.sqrt((data.k_lag + data.hinge_offset * data.first_moment * om ** 2)
                         / data.inertia)
-        assert om - w_lag == pytest.approx(w_hub, rel=1e-10)
+        # brentq's xtol 1e-12 + rtol 4 eps on the root, times the gap's slope, plus the
+        # gap's own rounding (a root, a product and a sum: 16 eps of its terms) (was rel 1e-10)
+        slope = 1 - data.hinge_offset * data.first_moment * om / (data.inertia * w_lag)
+        bound = abs(slope) * (1e-12 + 4 * EPS * om) + 16 * EPS * (om + w_lag)
+        assert_within(om - w_lag, w_hub, bound, "coincidence")
 
 
 def test_errors():
