@@ -33,7 +33,11 @@ __all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "closed_loop_ma
            "closed_loop_eigvals", "at_origin", "transmission_zeros"]
 
 _CHUNK_ELEMENTS = 2_000_000  # complex entries per batch of (s I - H) matrices (32 MB)
-_THREADED_POINTS = 256       # batches of at least this many points use the threaded kernel
+#: batches of at least this many points use the threaded kernel: the margins' refinement
+#: passes (about 320, 240 and 90 points at 118 states, 11 us a point on one thread) took
+#: 2-15 ms threaded against 3.6 ms serial on a busy 2-core machine; the same per-point
+#: arithmetic either way (:func:`masst.sweep.linalg.hessenberg_points`)
+_THREADED_POINTS = 1024
 #: Minimal parts with at least this many states take their closed-loop eigenvalues from the
 #: Hessenberg form (saves the reduction, half of dgeev's time at 120 states); smaller ones
 #: keep dgeev, whose balancing splits clusters such as a triple pole more evenly.
