@@ -397,3 +397,18 @@ def mbc_average_bound(n_blades: int, n_psi: int | None = None) -> float:
     """
     n_psi = max(64, 8 * n_blades) if n_psi is None else n_psi
     return C_LAPACK * (2 * n_blades + np.log2(n_psi)) * EPS
+
+
+def fft_filter_bound(x, h_max: float, n_fft: int | None = None) -> float:
+    """Bound on ``|dy|_2`` of a filter applied by FFT, ``y = irfft(H rfft(x, L), L)``.
+
+    numpy's forward FFT is unnormalised (``|X|_2 = sqrt(L) |x|_2``) and errs normwise by
+    ``c log2(L) eps |X|_2`` (Higham 2002, Theorem 24.2); the product with ``H`` adds
+    ``eps |H| |X|`` and the inverse (``1/L``) another ``c log2(L) eps``, so
+    ``|dy|_2 <= (2 c log2 L + 1) eps |H|_max |x|_2`` (``H`` itself taken as exact: the
+    tests' references evaluate the same ``W(f)``). ``x`` is one record, ``h_max`` the
+    largest ``|H|`` on the FFT's bins, ``n_fft`` the length ``L`` (default ``len(x)``).
+    """
+    x = np.asarray(x, dtype=float)
+    L = x.size if n_fft is None else n_fft
+    return (2 * C_LAPACK * np.log2(L) + 1) * EPS * h_max * float(np.linalg.norm(x))

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from error_bounds import EPS, assert_within, fft_filter_bound, sum_bound
 
 from masst.errors import DimensionError, NonFiniteError, OutOfRangeError, ValidationError
 from masst.indices import (
@@ -37,6 +38,11 @@ def _tone(f, fs, n, A=1.0, phase=0.3):
     return A * np.sin(2 * np.pi * f * np.arange(n) / fs + phase)
 
 
+def _h_max(name, fs, n):
+    """Largest |W| on the FFT bins of an n-sample record at fs."""
+    return float(np.abs(weighting(name, np.fft.rfftfreq(n, 1.0 / fs))).max())
+
+
 def _foh_gain(name, f, fs, images=2000):
     """Gain of W on the piecewise-linear interpolant of a sampled tone, sampled again:
     sum_l W(f + l fs) sinc^2(f/fs + l) (closed form of the interpolant's spectrum)."""
@@ -54,8 +60,14 @@ def test_tone_rms_fft_route_is_exact(name):
     f = fs / 64 if name != "Wf" else 0.25
     n = 64 * 8 if name != "Wf" else int(fs / f) * 4
     A = 3.0
-    aw = weighted_rms(_tone(f, fs, n, A), fs, name, route="fft", initial="periodic")
-    assert aw == pytest.approx(abs(weighting(name, f)) * A / math.sqrt(2), rel=1e-12)
+    x = _tone(f, fs, n, A)
+    aw = weighted_rms(x, fs, name, route="fft", initial="periodic")
+    want = abs(weighting(name, f)) * A / math.sqrt(2)
+    # FFT filter rounding over sqrt(n), the mean square's sum, and the tone's own
+    # samples (sin of 2 pi f k / fs: (1 + 2 pi f n / fs) eps) (was rel 1e-12)
+    bound = (fft_filter_bound(x, _h_max(name, fs, n)) / math.sqrt(n)
+             + (sum_bound(n) + (8 + 2 * math.pi * f * n / fs) * EPS) * want)
+    assert_within(aw, want, bound, "rms of a tone")
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -83,14 +95,22 @@ def test_crest_factor_and_vdv_of_a_tone(name):
     assert math.sqrt(2) * math.cos(math.pi * f / fs) - 1e-12 <= cf <= math.sqrt(2) + 1e-12
     T = n / fs
     v = vdv(x, fs, name, route="fft", initial="periodic")
-    assert v == pytest.approx((3 * T / 8) ** 0.25 * abs(weighting(name, f)) * A, rel=1e-12)
+    want = (3 * T / 8) ** 0.25 * abs(weighting(name, f)) * A
+    # vdv = |y|_4 / fs^(1/4) and |dy|_4 <= |dy|_2 (fft_filter_bound); the sum of y^4 and the
+    # tone's samples as above (was rel 1e-12)
+    bound = (fft_filter_bound(x, _h_max(name, fs, n)) / fs ** 0.25
+             + (sum_bound(n) + (8 + 2 * math.pi * f * n / fs) * EPS) * want)
+    assert_within(v, want, bound, "vdv of a tone")
 
 
 def test_msdv_of_a_tone():
     fs, f = 32.0, 0.125
     x = _tone(f, fs, 32 * 8 * 10, 0.7)                 # 80 s, 10 cycles
     expected = abs(weighting("Wf", f)) * 0.7 * math.sqrt(80.0 / 2)
-    assert msdv(x, fs, route="fft", initial="periodic") == pytest.approx(expected, rel=1e-12)
+    # msdv = |y|_2 / sqrt(fs): the FFT filter's bound, the sum, the tone (was rel 1e-12)
+    bound = (fft_filter_bound(x, _h_max("Wf", fs, x.size)) / math.sqrt(fs)
+             + (sum_bound(x.size) + (8 + 2 * math.pi * f * x.size / fs) * EPS) * expected)
+    assert_within(msdv(x, fs, route="fft", initial="periodic"), expected, bound, "msdv")
 
 
 @pytest.mark.parametrize("name", NAMES)
