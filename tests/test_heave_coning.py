@@ -4,6 +4,14 @@ import dataclasses
 
 import numpy as np
 import pytest
+from error_bounds import (
+    C_LAPACK,
+    EPS,
+    assert_within,
+    eigenvalues_and_bounds,
+    evaluate_bound,
+    polynomial_root_bound,
+)
 
 from masst.errors import ValidationError
 from masst.parts.rotor import (
@@ -60,16 +68,30 @@ def test_poles_against_characteristic_polynomial():
           - M[0, 1] * K[1, 0] - C[0, 1] * C[1, 0] - K[0, 1] * M[1, 0])
     c1 = C[0, 0] * K[1, 1] + K[0, 0] * C[1, 1] - C[0, 1] * K[1, 0] - K[0, 1] * C[1, 0]
     c0 = np.linalg.det(K)
-    expected = np.roots([c4, c3, c2, c1, c0])
+    expected = np.sort_complex(np.roots([c4, c3, c2, c1, c0]))
+    # each coefficient's rounding: 2 n eps of its terms' magnitudes (the same sums in |.|)
+    aM, aC, aK = np.abs(M), np.abs(C), np.abs(K)
+    scale = [aM[0, 0] * aM[1, 1] + aM[0, 1] * aM[1, 0],
+             aM[0, 0] * aC[1, 1] + aC[0, 0] * aM[1, 1] + aM[0, 1] * aC[1, 0] + aC[0, 1] * aM[1, 0],
+             aM[0, 0] * aK[1, 1] + aC[0, 0] * aC[1, 1] + aK[0, 0] * aM[1, 1]
+             + aM[0, 1] * aK[1, 0] + aC[0, 1] * aC[1, 0] + aK[0, 1] * aM[1, 0],
+             aC[0, 0] * aK[1, 1] + aK[0, 0] * aC[1, 1] + aC[0, 1] * aK[1, 0] + aK[0, 1] * aC[1, 0],
+             aK[0, 0] * aK[1, 1] + aK[0, 1] * aK[1, 0]]
+    d_roots = np.array([polynomial_root_bound([c4, c3, c2, c1, c0], r, scale)
+                        for r in expected])
+    lam, d_lam = eigenvalues_and_bounds(heave_coning_system().A)
+    order = np.lexsort((lam.imag, lam.real))          # np.sort_complex's order
+    # the realization's Wilkinson bounds + the companion roots' (was 1e-9 |p|max)
+    assert_within(lam[order], expected, d_lam[order] + d_roots, "poles vs det")
     poles = heave_coning_system().poles()
-    d = np.abs(np.sort_complex(poles) - np.sort_complex(expected))
-    assert d.max() < 1e-9 * np.abs(expected).max()
     # the numbers reported in docs/rotor.md
     pair = poles[poles.imag > 0][0]
     assert abs(pair) / (2 * np.pi) == pytest.approx(5.7476, abs=1e-4)
     assert -pair.real / abs(pair) == pytest.approx(0.4815, abs=1e-4)
     real = np.sort(poles[poles.imag == 0].real)
-    assert real[0] == pytest.approx(-1.2298, abs=1e-4) and abs(real[1]) < 1e-10
+    # the free heave's pole at 0 to its Wilkinson bound (was 1e-10)
+    assert real[0] == pytest.approx(-1.2298, abs=1e-4)
+    assert abs(real[1]) <= d_lam[np.argmin(np.abs(lam))]
 
 
 def test_frf_against_direct_complex_solve():
@@ -78,10 +100,13 @@ def test_frf_against_direct_complex_solve():
     plant = heave_coning_system()
     for f_hz in (0.05, 0.5, 2.0, 5.7, 12.0, 25.0, 30.0):
         w = 2 * np.pi * f_hz
-        X = np.linalg.solve(-w ** 2 * M + 1j * w * C + K, F)
+        Z = -w ** 2 * M + 1j * w * C + K
+        X = np.linalg.solve(Z, F)
         expected = -w ** 2 * X[0]
         got = plant.evaluate(1j * w)[0, 0]
-        assert abs(got - expected) < 1e-11 * abs(expected)
+        # the plant's solve bound + the direct solve's c n eps cond(Z) |X| w^2 (was 1e-11 rel)
+        direct = C_LAPACK * 2 * EPS * np.linalg.cond(Z) * np.linalg.norm(X) * w ** 2
+        assert_within(got, expected, evaluate_bound(plant, [1j * w])[0] + direct, "FRF")
 
 
 def test_delta3_option():
