@@ -380,3 +380,25 @@ def test_undamped_loop():
         # the crossing condition holds to the value's error plus the root's error x slope
         miss = abs(abs(v) - 1) if c.kind == "gain" else abs(v.imag) / abs(v)
         assert miss <= dl / abs(v) + d_w * abs(rate) + 8 * EPS
+
+
+def test_phase_roots_leave_out_only_positive_real_axis_crossings():
+    """The sign changes of Im L skipped as crossings of the positive real axis (both grid
+    neighbours in the right half plane, phase step resolved) hold no phase crossing: root
+    finding at every sign change, then keeping Re L < 0, gives the same phase roots."""
+    from masst.stability.margins import _crosses_right_half, _Loop, _roots, _sin_phase, _unit_grid
+
+    loop, _ = modal_loop()
+    lp = _Loop(loop, 1e-9)
+    ug = _unit_grid(lp, None)
+    sin = _sin_phase(ug.values)
+    changes = np.sign(sin[:-1]) * np.sign(sin[1:]) < 0
+    skipped = changes & _crosses_right_half(ug.values)
+    assert skipped.sum() >= 5 and (changes & ~skipped).sum() >= 5   # both kinds occur
+
+    def fun(x):
+        v = lp.at(x)
+        return v.imag / abs(v)
+
+    every = [(r, d) for r, d in _roots(fun, ug.omega, sin) if lp.at(r).real < 0]
+    assert tuple(every) == ug.phase_roots

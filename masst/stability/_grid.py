@@ -24,6 +24,8 @@ __all__ = ["feature_range", "feature_grid", "refine_grid"]
 # Offsets, in half-power bandwidths, of the points placed around each feature:
 # dense near the centre, sparse in the skirts (sinh spacing).
 _OFFSETS = np.sinh(np.linspace(-np.arcsinh(40.0), np.arcsinh(40.0), 41))
+# Factors of the points placed around each real feature.
+_REAL_SPAN = np.geomspace(0.5, 2.0, 9)
 
 
 def feature_range(features: np.ndarray, decades_below: float = 2.0,
@@ -49,15 +51,14 @@ def feature_grid(features: np.ndarray, omega_lo: float, omega_hi: float,
     """
     decades = max(np.log10(omega_hi / omega_lo), 1e-3)
     parts = [np.geomspace(omega_lo, omega_hi, int(np.ceil(per_decade * decades)) + 1)]
-    for lam in np.asarray(features, dtype=complex):
-        mag = abs(lam)
-        if mag == 0 or not np.isfinite(mag):
-            continue
-        if abs(lam.imag) > 1e-12 * mag:
-            width = max(abs(lam.real), 1e-9 * mag)
-            parts.append(abs(lam.imag) + width * _OFFSETS)
-        else:
-            parts.append(mag * np.geomspace(0.5, 2.0, 9))
+    # all features at once (the same operations per point as one at a time)
+    lam = np.asarray(features, dtype=complex).ravel()
+    mag = np.abs(lam)
+    lam, mag = lam[(mag != 0) & np.isfinite(mag)], mag[(mag != 0) & np.isfinite(mag)]
+    cplx = np.abs(lam.imag) > 1e-12 * mag
+    width = np.maximum(np.abs(lam.real[cplx]), 1e-9 * mag[cplx])
+    parts.append((np.abs(lam.imag[cplx])[:, None] + width[:, None] * _OFFSETS).ravel())
+    parts.append((mag[~cplx][:, None] * _REAL_SPAN).ravel())
     grid = np.concatenate(parts)
     grid = grid[(grid >= omega_lo) & (grid <= omega_hi)]
     if include_zero:
