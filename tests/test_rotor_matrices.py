@@ -107,3 +107,48 @@ def test_errors(rotor, tmp_path):
         read_rotor_matrices(tmp_path / "empty")
     with pytest.raises(ValidationError, match="expected a Structure"):
         write_rotor_matrices("rotor", tmp_path / "x.h5")
+
+
+@pytest.mark.parametrize("target", ["rotor.h5", "rotor.mat", "rotor_csv"])
+def test_a_previous_export_is_replaced(rotor, tmp_path, target):
+    first = write_rotor_matrices(rotor, tmp_path / target, source="first")
+    again = write_rotor_matrices(rotor, tmp_path / target, source="second")
+    assert read_rotor_matrices(again).metadata["source"] == "second" and again == first
+
+
+@pytest.mark.parametrize("target", ["rotor.h5", "rotor.mat"])
+def test_a_foreign_file_is_refused_and_kept(rotor, tmp_path, target):
+    from masst.io.outputs import OutputExistsError
+
+    path = tmp_path / target
+    path.write_bytes(b"the user's own file")
+    with pytest.raises(OutputExistsError, match=f"{target}.*not written by MASST-py"):
+        write_rotor_matrices(rotor, path)
+    assert path.read_bytes() == b"the user's own file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target]   # no temporary left
+    write_rotor_matrices(rotor, path, force=True)
+    assert np.array_equal(read_rotor_matrices(path).K, rotor.K)
+
+
+def test_a_foreign_csv_folder_is_refused_and_kept(rotor, tmp_path):
+    from masst.io.outputs import OutputExistsError
+
+    folder = tmp_path / "rotor_csv"
+    folder.mkdir()
+    (folder / "K.csv").write_text("1,2\n3,4\n")          # the user's K, no MASST-py mark
+    (folder / "notes.txt").write_text("mine")
+    with pytest.raises(OutputExistsError, match="K.csv.*not written by MASST-py"):
+        write_rotor_matrices(rotor, folder)
+    # checked before anything is written: nothing added, nothing replaced
+    assert sorted(p.name for p in folder.iterdir()) == ["K.csv", "notes.txt"]
+    assert (folder / "K.csv").read_text() == "1,2\n3,4\n"
+    (folder / "K.csv").unlink()
+    (folder / "rotor.json").write_text('{"coords": []}')  # a JSON file of the user's
+    with pytest.raises(OutputExistsError, match="rotor.json"):
+        write_rotor_matrices(rotor, folder)
+    assert (folder / "rotor.json").read_text() == '{"coords": []}'
+    write_rotor_matrices(rotor, folder, force=True)
+    assert np.array_equal(read_rotor_matrices(folder).K, rotor.K)
+    assert (folder / "notes.txt").read_text() == "mine"
+    with pytest.raises(OutputExistsError, match="existing file"):
+        write_rotor_matrices(rotor, folder / "notes.txt", format="csv")

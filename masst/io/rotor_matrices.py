@@ -38,6 +38,7 @@ import numpy as np
 from ..core.structure import Structure
 from ..errors import DimensionError, FileFormatError, ValidationError, unknown_name
 from .atomic import atomic_path
+from .outputs import OutputExistsError, check_output_file, written_by_masst
 
 __all__ = ["read_rotor_matrices", "write_rotor_matrices", "ROTOR_FORMAT"]
 
@@ -111,7 +112,8 @@ def _read_mat(path: Path) -> dict:
         if k in d:
             d[k] = float(np.asarray(d[k]).ravel()[0])
     if "source" in d:
-        d["source"] = _strings(d["source"])[0]
+        # MATLAB stores an empty text as an empty array
+        d["source"] = (_strings(d["source"]) or [""])[0]
     for k in ("coords", "hub_dofs", "controls"):
         if k in d and np.asarray(d[k]).dtype.kind in "U":  # char matrix: one name per row
             d[k] = [str(r).strip() for r in np.atleast_1d(d[k])]
@@ -233,17 +235,28 @@ def read_rotor_matrices(path: str | os.PathLike, *, format: str | None = None,
 
 def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: str | None = None,
                          omega: float | None = None, n_blades: int | None = None,
-                         source: str = "") -> Path:
+                         source: str = "", force: bool = False) -> Path:
     """Write a rotor :class:`Structure` in the module layout (atomic per file).
 
     The hub DOFs must be lumped coordinates (identity rows of ``Phi``), as in
     the rotor builders. ``omega`` and ``n_blades`` default to the rotor's
     metadata. A CSV target folder is created when missing.
 
+    An existing file is replaced only if MASST-py wrote it, or with ``force=True``:
+    the HDF5 file carries its ``format`` attribute, the MAT file a MASST-py header
+    text, each CSV matrix a ``# MASST-py`` first line and ``rotor.json`` its
+    ``format`` entry. In a CSV folder every file about to be written is checked
+    before the first is written, and no other file of the folder is touched.
+
     Returns
     -------
     pathlib.Path
         The file or folder written.
+
+    Raises
+    ------
+    OutputExistsError
+        A target file exists and MASST-py did not write it (without ``force``).
     """
     if not isinstance(rotor, Structure):
         raise ValidationError(f"write_rotor_matrices: expected a Structure, found "
@@ -263,6 +276,12 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
     if rotor.Bf.shape[1]:  # no controls: no B, no names
         arrays["B"] = rotor.Bf
         names["controls"] = list(rotor.inputs)
+    from .._version import __version__
+
+    if kind in ("hdf5", "mat"):
+        check_output_file(path, force=force, what="rotor matrices")
+    else:
+        _check_csv_folder(path, [f"{k}.csv" for k in arrays], force)
     if kind == "hdf5":
         import h5py
 
@@ -284,13 +303,44 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
         data.update(omega=float(omega), n_blades=int(n_blades), source=source)
         with atomic_path(path, ".mat") as tmp:
             scipy.io.savemat(tmp, data, oned_as="column")
+            with open(tmp, "r+b") as fh:
+                # the 116-byte descriptive text of the header marks the file as ours
+                # (and replaces scipy's creation time: the same rotor, the same file)
+                fh.write(f"MATLAB 5.0 MAT-file, written by MASST-py {__version__}"
+                         .encode("ascii").ljust(116))
     else:
         path.mkdir(parents=True, exist_ok=True)
         for k, v in arrays.items():
             with atomic_path(path / f"{k}.csv") as tmp:
-                np.savetxt(tmp, v.reshape(v.shape[0], -1), delimiter=",", fmt="%.17g")
+                np.savetxt(tmp, v.reshape(v.shape[0], -1), delimiter=",", fmt="%.17g",
+                           header=f"MASST-py {__version__} rotor matrix {k}", comments="# ")
         meta = dict(names, omega=float(omega), n_blades=int(n_blades), source=source,
-                    units="SI (kg, m, s, N, rad)")
+                    units="SI (kg, m, s, N, rad)", format=ROTOR_FORMAT)
         with atomic_path(path / "rotor.json") as tmp:
             Path(tmp).write_text(json.dumps(meta, indent=1, allow_nan=True))
     return path
+
+
+def _check_csv_folder(path: Path, matrices: list[str], force: bool) -> None:
+    """Refuse a CSV rotor folder whose files about to be written MASST-py did not write."""
+    if path.exists() and not path.is_dir():
+        raise OutputExistsError(f"rotor matrices: {str(path)!r} is an existing file, not a "
+                                f"folder of CSV files")
+    if force or not path.is_dir():
+        return
+    foreign = [name for name in matrices if (path / name).exists()
+               and not written_by_masst(path / name)]
+    meta = path / "rotor.json"
+    if meta.exists() and not _our_rotor_json(meta):
+        foreign.append(meta.name)
+    if foreign:
+        raise OutputExistsError(f"rotor matrices: {', '.join(foreign)} in {str(path)!r} "
+                                f"exist and were not written by MASST-py: choose another "
+                                f"folder, or pass force=True to replace them")
+
+
+def _our_rotor_json(path: Path) -> bool:
+    try:
+        return json.loads(path.read_text()).get("format") == ROTOR_FORMAT
+    except (OSError, ValueError, AttributeError):
+        return False
