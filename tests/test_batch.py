@@ -130,9 +130,17 @@ def _launch(study: Path, out: Path, *extra) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, preexec_fn=_sigint_default)
 
 
+def _case_files(cases_dir: Path) -> list[Path]:
+    """The finished case files: ``<id>.h5``, not the case store's hidden temporaries
+    (``.<id>.h5.<tag>.h5``: pathlib's glob matches names that start with a dot) nor
+    kept results (``<id>.kept.h5``)."""
+    return [p for p in cases_dir.glob("*.h5")
+            if not p.name.startswith(".") and not p.name.endswith(".kept.h5")]
+
+
 def _wait_for_cases(proc, cases_dir: Path, n: int, timeout=120.0) -> None:
     t0 = time.monotonic()
-    while len(list(cases_dir.glob("*.h5"))) < n:
+    while len(_case_files(cases_dir)) < n:
         assert proc.poll() is None, f"the study ended before it was killed: {proc.stderr.read()}"
         assert time.monotonic() - t0 < timeout, "no case files appeared"
         time.sleep(0.01)
@@ -153,7 +161,7 @@ def test_kill_and_resume_computes_every_case_once(study100, threads_run, tmp_pat
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=60)
     assert proc.returncode == -signal.SIGKILL
-    first = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in cases.glob("*.h5")}
+    first = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in _case_files(cases)}
     assert 3 <= len(first) < 40, "the kill came too late to test anything"
     # what a SIGKILL leaves is either a complete case file or a temporary one, never a
     # partial file under a case's name
@@ -164,7 +172,7 @@ def test_kill_and_resume_computes_every_case_once(study100, threads_run, tmp_pat
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "--resume" in err, err
-    second = {p.name for p in cases.glob("*.h5")}
+    second = {p.name for p in _case_files(cases)}
     assert len(second) < 40, "the SIGTERM came too late to test anything"
     # the last resume through the same command line, in this process
     assert batch_main([str(study_file), "-o", str(out), "--resume", "-q", "--no-report"]) == 0
@@ -476,11 +484,11 @@ def test_ctrl_c_stops_after_the_cases_being_computed(tmp_path):
     out = tmp_path / "out"
     proc = _launch_chunked(_study40(tmp_path), out)
     _wait_for_cases(proc, out / "cases", 2)
-    at_interrupt = len(list((out / "cases").glob("*.h5")))
+    at_interrupt = len(_case_files(out / "cases"))
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
-    done = len(list((out / "cases").glob("*.h5")))
+    done = len(_case_files(out / "cases"))
     # each of the 2 workers finishes the case it was computing, not its chunk of 10
     assert done <= at_interrupt + 2 + 1, (at_interrupt, done)  # +1: a case done meanwhile
     assert done < 40
@@ -504,5 +512,5 @@ def test_a_second_ctrl_c_ends_at_once_without_tracebacks(tmp_path):
     err = "".join(lines) + err
     assert proc.returncode == 130, err
     assert "--resume" in err and "Traceback" not in err and "Exception ignored" not in err, err
-    for f in (out / "cases").glob("*.h5"):  # what was kept is complete
+    for f in _case_files(out / "cases"):  # what was kept is complete
         assert case_store.case_valid(f, f.stem, load_study(_study40(tmp_path)).fingerprint)
