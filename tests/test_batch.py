@@ -146,6 +146,29 @@ def _wait_for_cases(proc, cases_dir: Path, n: int, timeout=120.0) -> None:
         time.sleep(0.01)
 
 
+def _count_builds_and_sweeps(monkeypatch) -> dict:
+    """Count, from now on in this process, the model builds and the frequency sweeps
+    (the returned dict's "build" and "sweep" entries); ``monkeypatch.undo()`` stops it."""
+    import masst.assembly.model
+    import masst.assembly.prepared
+    import masst.sweep
+
+    counts = {"build": 0, "sweep": 0}
+
+    def counted(name, func):
+        def wrapper(*args, **kwargs):
+            counts[name] += 1
+            return func(*args, **kwargs)
+        return wrapper
+
+    for owner, attr, name in ((masst.assembly.model.Assembly, "build", "build"),
+                              (masst.assembly.prepared.PreparedAssembly, "build", "build"),
+                              (masst.sweep, "frequency_response", "sweep"),
+                              (masst.sweep, "frequency_response_batch", "sweep")):
+        monkeypatch.setattr(owner, attr, counted(name, getattr(owner, attr)))
+    return counts
+
+
 def test_kill_and_resume_computes_every_case_once(study100, threads_run, tmp_path):
     # 40 of the 100 cases (two cushion stiffnesses): the same settings, so the same ids
     study_file = tmp_path / "study40.yaml"
@@ -297,9 +320,6 @@ def test_reports_of_cases_computed_in_worker_processes_build_nothing(tmp_path, m
     computed (handed back with their tasks): the study's own process builds and sweeps
     nothing, not even for the reports. The best report's GVI table is that of the case
     computed on its own."""
-    import masst.assembly.model
-    import masst.assembly.prepared
-    import masst.sweep
     from masst.analyses import run_analyses
     from masst.analyses.registry import analysis
 
@@ -307,19 +327,7 @@ def test_reports_of_cases_computed_in_worker_processes_build_nothing(tmp_path, m
     f.write_text(SMALL_STUDY.format(assembly=DATA / "small.yaml").replace(
         "eye/rigid", "bdft/mayo/ectomorphic") + "stability: false\n")
     study = load_study(f)
-    counts = {"build": 0, "sweep": 0}
-
-    def counted(name, func):
-        def wrapper(*args, **kwargs):
-            counts[name] += 1
-            return func(*args, **kwargs)
-        return wrapper
-
-    for owner, attr, name in ((masst.assembly.model.Assembly, "build", "build"),
-                              (masst.assembly.prepared.PreparedAssembly, "build", "build"),
-                              (masst.sweep, "frequency_response", "sweep"),
-                              (masst.sweep, "frequency_response_batch", "sweep")):
-        monkeypatch.setattr(owner, attr, counted(name, getattr(owner, attr)))
+    counts = _count_builds_and_sweeps(monkeypatch)
     res = run_study(study, tmp_path / "procs", processes=True, workers=2, chunk_size=1)
     assert len(res.computed) == 3
     assert counts == {"build": 0, "sweep": 0}
@@ -339,9 +347,6 @@ def test_resumed_summary_reports_earlier_cases_from_kept_results(tmp_path, monke
     """A study whose summary was never written (the run stopped after its cases): the resumed
     run renders the best and worst reports from the cases' kept results, building and
     sweeping nothing; the reports equal those of the case computed on its own."""
-    import masst.assembly.model
-    import masst.assembly.prepared
-    import masst.sweep
     from masst.analyses import run_analyses
 
     f = tmp_path / "s.yaml"
@@ -355,19 +360,7 @@ def test_resumed_summary_reports_earlier_cases_from_kept_results(tmp_path, monke
     monkeypatch.undo()
     assert len(first.computed) == 3 and not (out / "index.html").exists()
     assert all(case_store.kept_path(out / "cases", c.id).exists() for c in study.cases)
-    counts = {"build": 0, "sweep": 0}
-
-    def counted(name, func):
-        def wrapper(*args, **kwargs):
-            counts[name] += 1
-            return func(*args, **kwargs)
-        return wrapper
-
-    for owner, attr, name in ((masst.assembly.model.Assembly, "build", "build"),
-                              (masst.assembly.prepared.PreparedAssembly, "build", "build"),
-                              (masst.sweep, "frequency_response", "sweep"),
-                              (masst.sweep, "frequency_response_batch", "sweep")):
-        monkeypatch.setattr(owner, attr, counted(name, getattr(owner, attr)))
+    counts = _count_builds_and_sweeps(monkeypatch)
     res = run_study(study, out, resume=True, workers=1)
     assert sorted(res.skipped) == sorted(c.id for c in study.cases) and not res.computed
     assert counts == {"build": 0, "sweep": 0}
