@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.blas import single_blas_thread
 from ..core.system import System, unstable_warning
 
 __all__ = ["ModeRow", "modes_table", "run", "lines", "write_csv", "write_h5", "html",
@@ -71,7 +72,11 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
 
     if model.n_states == 0:
         return []
-    lam, W, V = scipy.linalg.eig(model.A, left=True, right=True)
+    # one BLAS thread: on a busy machine the eigenvectors of ~130 states took 0.5 s on
+    # two contending OpenBLAS threads against ~25 ms on one, and the table's bits then
+    # do not depend on the thread count (as the build and the sweep)
+    with single_blas_thread():
+        lam, W, V = scipy.linalg.eig(model.A, left=True, right=True)
     owners = []
     for st in model.states:
         parts = st.split(".")
