@@ -303,6 +303,15 @@ def recursion_bound(Ad, B_u, n_steps: int, x_max: float, c_out: float = 1.0) -> 
     return c_out * d * np.concatenate([[0.0], np.cumsum(norms)[:-1]])
 
 
+def gamma(k: int) -> float:
+    """Relative error of ``k`` correctly rounded operations in a row (products, quotients,
+    a rounded constant counts as one): ``gamma_k = k u / (1 - k u)``, ``u = eps / 2``
+    (Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., SIAM 2002, Lemma 3.1).
+    Elementwise IEEE arithmetic, so it holds on every machine and BLAS."""
+    u = EPS / 2
+    return k * u / (1 - k * u)
+
+
 def sum_bound(n: int) -> float:
     """Relative rounding bound of numpy's pairwise sum of ``n`` non-negative terms: the
     leaves of up to 128 terms are summed in order, then pairwise (``(128 + log2 n) eps``)."""

@@ -8,6 +8,7 @@ import fuzz_harness as fh
 import numpy as np
 import pytest
 import pyuff
+from error_bounds import gamma
 
 from masst.errors import ComplexModesError, FileFormatError, ValidationError
 from masst.io.uff import read_uff_frf, read_uff_modes, write_uff_frf
@@ -56,18 +57,22 @@ def test_units_dataset_164_is_converted(tmp_path, shapes):
     md = read_uff_modes(tmp_path / "mm.uff")
     si = shapes.copy()
     si[..., :3] /= 1000.0
-    np.testing.assert_allclose(md.shapes, si.reshape(FREQ.size, -1).T, rtol=1e-15)
-    np.testing.assert_allclose(md.generalized_mass, MASS * 1000.0 / 1000.0 ** 2, rtol=1e-15)
-    np.testing.assert_allclose(md.nodes["n8"], XYZ[1] / 1000.0, rtol=1e-15)
-    assert md.metadata["source_units"]["length_m"] == 1e-3
-    assert md.metadata["source_units"]["mass_kg"] == pytest.approx(1000.0, rel=1e-15)
+    # 164 stores its factors with 17 digits (exact); rounding counts (gamma_k): masst
+    # 1 / 1000 and x * it (2) against x / 1000 (1)
+    np.testing.assert_allclose(md.shapes, si.reshape(FREQ.size, -1).T, rtol=gamma(3))
+    # mass_kg = 1 / length_m (2), length_m ** 2 (3), their product, x mu (7); here / 1e6 (1)
+    np.testing.assert_allclose(md.generalized_mass, MASS * 1000.0 / 1000.0 ** 2, rtol=gamma(8))
+    np.testing.assert_allclose(md.nodes["n8"], XYZ[1] / 1000.0, rtol=gamma(3))
+    assert md.metadata["source_units"]["length_m"] == 1e-3       # 1 / 1000.0: correctly rounded
+    assert md.metadata["source_units"]["mass_kg"] == pytest.approx(1000.0, rel=gamma(2))
     with pytest.raises(ValidationError, match="declares its units in dataset 164"):
         read_uff_modes(tmp_path / "mm.uff", units="mm-t-s")
     # the same file without 164, declared by the caller
     write(tmp_path / "bare.uff", sets_2411_2414(shapes))
     declared = read_uff_modes(tmp_path / "bare.uff", units="mm-t-s")
-    np.testing.assert_allclose(declared.shapes, md.shapes, rtol=1e-15)
-    np.testing.assert_allclose(declared.generalized_mass, md.generalized_mass, rtol=1e-12)
+    # the same factors (1 / 1000.0 == 1e-3, 1 / 1e-3 == 1000.0) in the same operations
+    np.testing.assert_array_equal(declared.shapes, md.shapes)
+    np.testing.assert_array_equal(declared.generalized_mass, md.generalized_mass)
 
 
 def frf_set(tmp_path, data, freq, *, ordinate, rsp_dir=3, ref_dir=3):
@@ -111,9 +116,12 @@ def test_frf_units_164_factors(tmp_path):
     hr = rounded(h.real) + 1j * rounded(h.imag)
     i_acc, i_rot = fr.outputs.index("n2.z:acc"), fr.outputs.index("n2.rx:acc")
     i_f, i_m = fr.inputs.index("n1.z:force"), fr.inputs.index("n1.ry:force")
-    np.testing.assert_allclose(fr.response[i_acc, i_f], hr * 0.0254 / lbf, rtol=1e-14)
+    # data exact (same E20.11 digits), factors exact (164's 17 digits); rounding counts:
+    # 1 / (1 / 0.0254), 1 / (1 / lbf) (2 + 2), their quotient, x data (6); here 2
+    np.testing.assert_allclose(fr.response[i_acc, i_f], hr * 0.0254 / lbf, rtol=gamma(8))
     # rad/s^2 per (lbf in): a moment input, sign of the negative direction folded in
-    np.testing.assert_allclose(fr.response[i_rot, i_m], -hr / (lbf * 0.0254), rtol=1e-14)
+    # (2 + 2), product, 1 / it, x data (7); here 2
+    np.testing.assert_allclose(fr.response[i_rot, i_m], -hr / (lbf * 0.0254), rtol=gamma(9))
 
 
 def test_complex_modes_and_group_printout(tmp_path, capsys):
