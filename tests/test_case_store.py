@@ -78,7 +78,9 @@ def test_kept_results_of_another_case_or_study_or_damaged_are_none(computed, tmp
     data[-100] ^= 0xFF
     damaged.write_bytes(bytes(data))
     assert cs.load_kept(damaged, study, case) is None
+    foreign = tmp_path / "notes.kept.h5"   # not a MASST-py file: never removed
+    foreign.write_bytes(b"the user's")
     cs.prune_kept(tmp_path, {case.id})
-    assert sorted(p.name for p in tmp_path.iterdir()) == [path.name]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([path.name, foreign.name])
     cs.prune_kept(tmp_path, set())
-    assert list(tmp_path.iterdir()) == []
+    assert list(tmp_path.iterdir()) == [foreign] and foreign.read_bytes() == b"the user's"

@@ -336,9 +336,12 @@ def load_kept(path: Path, study, case) -> KeptResults | None:
 
 def prune_kept(cases_dir: Path, keep: set[str]) -> None:
     """Remove the kept results of every case not in ``keep`` (the study's best and worst:
-    no other case can become either as the study goes on)."""
+    no other case can become either as the study goes on). A file of that name that
+    MASST-py did not write is left alone."""
+    from ..io.outputs import written_by_masst
+
     for p in Path(cases_dir).glob(f"*{_KEPT_SUFFIX}"):
-        if p.name[:-len(_KEPT_SUFFIX)] not in keep:
+        if p.name[:-len(_KEPT_SUFFIX)] not in keep and written_by_masst(p):
             with contextlib.suppress(OSError):
                 p.unlink()
 
