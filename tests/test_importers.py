@@ -9,6 +9,7 @@ import json
 import fuzz_harness
 import numpy as np
 import pytest
+from error_bounds import gamma
 
 from masst.errors import FileFormatError, ValidationError
 from masst.io.modal_tables import load_modal_table, save_modal_table
@@ -47,7 +48,9 @@ def test_op2_round_trip(tmp_path, modes4x3):
     np.testing.assert_array_equal(md.shapes, modes4x3.shapes.astype("float32"))
     eig32 = ((2 * np.pi * modes4x3.freq_hz) ** 2).astype("float32").astype(float)
     np.testing.assert_array_equal(md.freq_hz, np.sqrt(eig32) / (2 * np.pi))
-    np.testing.assert_allclose(md.freq_hz, modes4x3.freq_hz, rtol=1e-7)
+    # against the input: float32 eigenvalue (u32 = 2^-24), halved by the sqrt, plus the
+    # double roundings of (2 pi f)^2, sqrt and / 2 pi on either side (gamma_k)
+    np.testing.assert_allclose(md.freq_hz, modes4x3.freq_hz, rtol=2.0 ** -25 + gamma(12))
     np.testing.assert_array_equal(md.generalized_mass, modes4x3.generalized_mass)
     assert md.dofs == modes4x3.dofs and md.mode_ids.tolist() == [1, 2, 3]
     for n, xyz in modes4x3.nodes.items():
@@ -107,7 +110,8 @@ def test_uff55_round_trip(tmp_path, modes4x3):
     np.testing.assert_array_equal(md.generalized_mass, modes4x3.generalized_mass)
     assert md.dofs == modes4x3.dofs and md.mode_ids.tolist() == [1, 2, 3]
     for n, xyz in modes4x3.nodes.items():
-        np.testing.assert_allclose(md.nodes[n], xyz, rtol=1e-5)
+        # dataset 15 prints coordinates as E13.5: the input so rounded, exactly
+        np.testing.assert_array_equal(md.nodes[n], rounded(np.asarray(xyz)))
 
 
 def test_uff58_round_trip(tmp_path):
@@ -124,7 +128,9 @@ def test_uff58_round_trip(tmp_path):
     rounded = np.vectorize(lambda v: float(f"{v:20.11e}"))
     np.testing.assert_array_equal(back.response.real, rounded(R.real))
     np.testing.assert_array_equal(back.response.imag, rounded(R.imag))
-    np.testing.assert_allclose(back.freq_hz, f, rtol=1e-12)
+    # start and increment (0.5, 0.5) are exact in record 7's E13.5 and in binary, and
+    # pyuff's start + k * increment is exact for them
+    np.testing.assert_array_equal(back.freq_hz, f)
 
 
 def test_uff_errors(tmp_path, modes4x3):
