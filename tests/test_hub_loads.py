@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import EPS
 
 from masst.errors import NameLookupError, ValidationError
 from masst.indices import (
@@ -90,6 +91,9 @@ def test_six_component_load_is_superposition_of_unit_responses(beam):
         load[rows] = LOADS.loads[:, k]
         u = np.linalg.solve(K - w * w * M + 1j * w * C, load)
         ref[:, k] = -w * w * u[obs]
+    # empirical, not derived: the normwise solve bounds of either side (2e-6 and 2e-7 of
+    # |ref|, the stiff bending modes dominate |K|) are far above the measured 2.9e-11; a
+    # componentwise (modal) bound would be needed
     np.testing.assert_allclose(a, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
     # and the phases matter: amplitudes alone give a different answer
     wrong = load_set_response(np.abs(H) + 0j, HubLoadSet(LOADS.harmonics, np.abs(LOADS.loads)))
@@ -105,11 +109,14 @@ def test_force_at_offset_equals_force_plus_moment(beam):
     six = force_at_offset(F, TOP - np.array(HUB))
     at_hub = sum(six[i] * np.stack([fr.get(o, beam["hub_in"][i]) for o in beam["outs"]])
                  for i in range(6))
+    # empirical, not derived: sweep_bound (normwise, 1.5e-5) is far above the measured
+    # 1.5e-14; the two sides share the modal poles, so a bound of the residue products alone
+    # would be needed
     np.testing.assert_allclose(at_top, at_hub, rtol=0, atol=1e-12 * np.abs(at_hub).max())
     # the same through the load set
     s = HubLoadSet([1], F.reshape(3, 1).tolist() + [[0], [0], [0]], node="top")
-    np.testing.assert_allclose(s.at_offset(TOP).loads[:, 0],
-                               six, rtol=1e-15)
+    # the same force_at_offset of the same force and arm (elementwise, no BLAS): bit-equal
+    np.testing.assert_array_equal(s.at_offset(TOP).loads[:, 0], six)
 
 
 def test_force_at_offset_right_handed():
@@ -127,7 +134,11 @@ def test_load_set_validation(tmp_path):
         HubLoadSet([5, 5], np.zeros((6, 2)))
     with pytest.raises(ValidationError, match=r"\(6, 1\)"):
         HubLoadSet([5], np.zeros((3, 1)))
-    assert LOADS.amplitude_phase("Mx", 5) == pytest.approx((1500.0, 110.0))
+    # polar -> phasor -> polar: the amplitude 4 roundings (cos/sin, product, hypot); the
+    # phase 4 eps rad from atan2 and the products, 4 eps relative from the degree conversions
+    amp, phase = LOADS.amplitude_phase("Mx", 5)
+    assert amp == pytest.approx(1500.0, rel=4 * EPS, abs=0)
+    assert phase == pytest.approx(110.0, rel=4 * EPS, abs=4 * EPS * 180 / np.pi)
     np.testing.assert_array_equal(LOADS.component("Mx"), LOADS.loads[3])
     with pytest.raises(NameLookupError, match="'Mw'.*Mx"):
         LOADS.component("Mw")
@@ -153,7 +164,9 @@ def test_yaml_hub_loads_parsed_with_units(tmp_path):
     hl = asm.analysis.gvi.hub_loads
     assert hl.inputs["My"] == "hub_my"
     amp, phase = hl.loads.amplitude_phase("My", 5)
-    assert amp == pytest.approx(2000.0) and phase == pytest.approx(-30.0)
+    # the same round trip as test_load_set_validation's
+    assert amp == pytest.approx(2000.0, rel=4 * EPS, abs=0)
+    assert phase == pytest.approx(-30.0, rel=4 * EPS, abs=4 * EPS * 180 / np.pi)
     text = (masst.assemblies_dir() / "reference_helicopter.yaml").read_text()
     bad = tmp_path / "bad.yaml"
     bad.write_text(text.replace("Fy: hub_fy,", "Fy: hub_fyy,"))
