@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import C_LAPACK, EPS, gamma
 
 from masst.parts.beam_fe import BeamSection, beam_model
 from masst.parts.residual import convergence_study, residual_vectors
@@ -55,9 +56,16 @@ def test_residual_modes_are_orthogonal_and_static_exact(cantilever):
     P, f = V[:, :5], np.sqrt(w2[:5]) / (2 * np.pi)
     psi, fr = residual_vectors(M, K, P, f, LOADS, dofs)
     A = np.hstack([P, psi])
-    np.testing.assert_allclose(A.T @ M @ A, np.eye(A.shape[1]), atol=1e-9)
-    KA = A.T @ K @ A
-    np.testing.assert_allclose(KA - np.diag(np.diag(KA)), 0.0, atol=1e-8 * np.abs(KA).max())
+    n = len(dofs)
+    # backward-stable eigensolves and orthogonalisation: A is exact for X + dX with
+    # |dX|_2 <= c n eps |X|_2, seen through columns a_i, a_j; the product adds gamma_n
+    norms = np.linalg.norm(A, axis=0)
+    for X, target in ((M, np.eye(A.shape[1])), (K, None)):
+        XA = A.T @ X @ A
+        target = np.diag(np.diag(XA)) if target is None else target
+        bound = (C_LAPACK * n * EPS * np.linalg.norm(X, 2) * np.outer(norms, norms)
+                 + gamma(n) * (np.abs(A).T @ np.abs(X) @ np.abs(A)))
+        assert np.all(np.abs(XA - target) <= bound)
     assert np.all(fr > f[-1])  # residual modes sit above the kept ones
     # static response to a tip load from the augmented set = K^-1 F
     j = dofs.index("n16.z")
@@ -65,7 +73,12 @@ def test_residual_modes_are_orthogonal_and_static_exact(cantilever):
     Fz[j] = 1.0
     x = np.linalg.solve(K, Fz)
     xa = A @ ((A.T @ Fz) / np.concatenate([(2 * np.pi * f) ** 2, (2 * np.pi * fr) ** 2]))
-    assert np.abs(xa - x).max() < 1e-8 * np.abs(x).max()
+    # two solves with K (x here, K^-1 F inside psi): c eps cond(K) |x| each; the modal
+    # sum adds gamma_n of its absolute terms
+    lam = np.concatenate([(2 * np.pi * f) ** 2, (2 * np.pi * fr) ** 2])
+    bound = (2 * C_LAPACK * np.linalg.cond(K) * EPS * np.linalg.norm(x)
+             + gamma(len(dofs) + 2) * (np.abs(A) @ (np.abs(A.T @ Fz) / lam)))
+    assert np.all(np.abs(xa - x) <= bound)
 
 
 def test_free_free_inertia_relief():
@@ -75,5 +88,8 @@ def test_free_free_inertia_relief():
     fe = beam_model(nodes, [(f"n{i}", f"n{i + 1}", sec) for i in range(8)])
     st = convergence_study(fe.M, fe.K, fe.dofs, ["n4.z", "n0.y"], ["n8.z", "n8.y"], [0.0],
                            [8, 10, 14])
-    assert st.error_residual[:, 0].max() < 1e-7
+    # static elastic response through the inertia-relief projection: a backward-stable
+    # solve on the elastic part, c n eps times its condition (lambda_max / lambda_7 of K)
+    ev = np.linalg.eigvalsh(fe.K.toarray())
+    assert st.error_residual[:, 0].max() < C_LAPACK * len(fe.dofs) * EPS * ev[-1] / ev[6]
     assert st.error[:, 0].min() > 1e-3
