@@ -5,6 +5,14 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import (
+    C_LAPACK,
+    EPS,
+    assert_within,
+    eigenvalues_and_bounds,
+    evaluate_bound,
+    formula_error,
+)
 
 from masst import Structure, couple
 from masst.errors import ValidationError
@@ -46,7 +54,8 @@ def test_table_converted_to_si():
     for name, (m, c, k) in {"thigh": (M_T, C_T, K_T), "calf": (M_C, C_C, K_C),
                             "foot": (M_F, C_F, K_F)}.items():
         seg = ch.segment(name)
-        assert (seg.mass, seg.damping, seg.stiffness) == pytest.approx((m, c, k), rel=1e-15)
+        # one IEEE product (value x 1000) of the file's decimal, as the literal here: bit-equal
+        assert (seg.mass, seg.damping, seg.stiffness) == (m, c, k)
     prov = lower_limbs().metadata["provenance"]
     assert prov["status"] == "published" and "Table 2" in prov["publication"]
 
@@ -73,6 +82,9 @@ def test_pedal_shaken_matches_recursion(feet):
         inputs=["floor.n.z:force"],
         outputs=["floor.n.z:acc", "legs.foot.z:acc", "legs.calf.z:acc", "legs.thigh.z:acc"])
     direct = base_excitation(legs, "pedal.z", FREQ)
+    h_bound = evaluate_bound(sys, 2j * np.pi * FREQ)
+    masses, stiff, damp = (([M_F, M_C, M_T], [K_F, K_C, K_T], [C_F, C_C, C_T]) if feet == "pedal"
+                           else ([M_C, M_T], [K_C, K_T], [C_C, C_T]))
     for k, f in enumerate(FREQ):
         w = 2 * np.pi * f
         if feet == "pedal":
@@ -81,12 +93,23 @@ def test_pedal_shaken_matches_recursion(feet):
             t, am = chain_recursion([M_C, M_T], [K_C, K_T], [C_C, C_T], w)
             ref, am = np.concatenate([[1.0], t]), am + M_F
         h = sys.evaluate(2j * np.pi * f)[:, 0]
-        # the legs are heavily overdamped (poles down to -1.1e5 rad/s): 1e-9 covers the
-        # conditioning of the dense solve, the direct partitioned solve stays at 1e-12
-        np.testing.assert_allclose(h[1:] / h[0], ref, rtol=1e-9)
-        np.testing.assert_allclose([direct.of(d)[k] for d in ("foot.z", "calf.z", "thigh.z")],
-                                   ref, rtol=1e-12)
-        assert direct.apparent_mass[k] == pytest.approx(am, rel=1e-12)
+        # the recursion: a few dozen roundings, no cancellation (z + D of overdamped links)
+        rec = formula_error(ref, 64)
+        # the coupled system's solve bound (evaluate_bound) carried into the ratio h_i / h_0:
+        # 3e-10 ... 3e-6 relative over the band (the old 1e-9 sat below it at most
+        # frequencies: the legs are heavily overdamped, poles down to -1.1e5 rad/s)
+        ratio = h_bound[k] * (1 + np.abs(h[1:]).max() / abs(h[0])) / abs(h[0])
+        assert_within(h[1:] / h[0], ref, ratio + rec, f"coupled, {f:.3g} Hz")
+        # the direct partitioned solve of the free DOFs' Z = K - w^2 M + i w C:
+        # cond(Z) c n eps relative (LU with partial pivoting), plus the recursion's rounding
+        n = len(masses)
+        Kh = np.diag(np.add(stiff, stiff[1:] + [0.0])) - np.diag(stiff[1:], 1) - np.diag(stiff[1:], -1)
+        Ch = np.diag(np.add(damp, damp[1:] + [0.0])) - np.diag(damp[1:], 1) - np.diag(damp[1:], -1)
+        Z = Kh - w * w * np.diag(masses) + 1j * w * Ch
+        solve = np.linalg.cond(Z) * C_LAPACK * n * EPS
+        got = [direct.of(d)[k] for d in ("foot.z", "calf.z", "thigh.z")]
+        assert_within(got, ref, solve * np.abs(ref).max() + rec, f"direct, {f:.3g} Hz")
+        assert direct.apparent_mass[k] == pytest.approx(am, rel=solve + 64 * EPS, abs=0)
 
 
 def test_natural_frequencies_against_independent_eigenvalues():
@@ -95,10 +118,16 @@ def test_natural_frequencies_against_independent_eigenvalues():
     K = np.array([[K_F + K_C, -K_C, 0], [-K_C, K_C + K_T, -K_T], [0, -K_T, K_T]])
     ref = np.sort(np.sqrt(scipy.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
     f_hz, _ = clamp(lower_limbs(), "pedal.z").undamped_modes()
-    np.testing.assert_allclose(f_hz, ref, rtol=1e-10)
+    # Wilkinson bounds of M^-1 K's eigenvalues, for either side (M diagonal, so the pencil
+    # has the same condition); f ~ sqrt(lambda) halves them: 4e-15 ... 3e-13 (was 1e-10)
+    lam, bound = eigenvalues_and_bounds(np.linalg.solve(M, K))
+    order = np.argsort(lam.real)
+    assert_within(f_hz, ref, ref * bound[order] / lam.real[order], "natural frequencies")
     # rigid feet: 2-DOF closed form m_c m_t w^4 - (m_c k_t + m_t (k_c + k_t)) w^2 + k_c k_t = 0
     w2 = np.sort(np.roots([M_C * M_T, -(M_C * K_T + M_T * (K_C + K_T)), K_C * K_T]).real)
     f_r, _ = clamp(lower_limbs(feet="rigid"), "pedal.z").undamped_modes()
+    # empirical, not derived: np.roots' bound (Edelman-Murakami, polynomial_root_bound) is
+    # 1.9e-7 for these unbalanced coefficients, the measured error 2e-16
     np.testing.assert_allclose(f_r, np.sqrt(w2) / (2 * np.pi), rtol=1e-12)
 
 
@@ -110,10 +139,15 @@ def test_damped_poles_are_overdamped_as_documented():
     C = np.array([[C_F + C_C, -C_C, 0], [-C_C, C_C + C_T, -C_T], [0, -C_T, C_T]])
     A = np.block([[np.zeros((3, 3)), np.eye(3)],
                   [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-    ref = np.sort(np.linalg.eigvals(A).real)
+    lam, bound = eigenvalues_and_bounds(A)
+    order = np.argsort(lam.real)
+    ref, bound = lam.real[order], bound[order]
     poles = clamp(lower_limbs(), "pedal.z").to_system(inputs=[], outputs=[]).poles()
-    assert np.all(np.abs(poles.imag) <= 1e-9 * np.abs(poles))
-    np.testing.assert_allclose(np.sort(poles.real), ref, rtol=1e-8)
+    # the Wilkinson bound of each (simple, real) pole, for either side: 3e-14 ... 6e-9
+    # relative (the old 1e-8 on all)
+    order = np.argsort(poles.real)
+    assert np.all(np.abs(poles.imag[order]) <= 2 * bound)
+    assert_within(poles.real[order], ref, 2 * bound, "damped poles")
 
 
 def test_errors():
@@ -131,8 +165,10 @@ def test_physiological_variant_keeps_masses_and_stiffnesses_damping_ratio_0_3():
     pub, phys = leg_chain(), leg_chain(data="physiological")
     for a, b in zip(pub.segments, phys.segments, strict=True):
         assert (a.name, a.mass, a.stiffness) == (b.name, b.mass, b.stiffness)
-        # zeta = c / (2 sqrt(k m)); the file rounds c to 1 N s/m
-        assert b.damping / (2 * math.sqrt(b.stiffness * b.mass)) == pytest.approx(0.3, abs=1e-3)
+        # zeta = c / (2 sqrt(k m)); the file rounds c to 1 N s/m: |dc| <= 0.5 N s/m
+        # (3.4e-4 ... 1.1e-3 in zeta)
+        crit = 2 * math.sqrt(b.stiffness * b.mass)
+        assert b.damping / crit == pytest.approx(0.3, rel=0, abs=0.5 / crit + 8 * EPS)
         # the published damping ratios are 30-140: overdamped links
         assert a.damping / (2 * math.sqrt(a.stiffness * a.mass)) > 30
 
