@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.linalg
+from error_bounds import C_LAPACK, EPS, gamma
 
 import masst
 from masst.errors import NameLookupError, ValidationError
@@ -31,23 +32,54 @@ def three_segment_beam():
     return coupled, iface
 
 
+def basis(s, iface, r, n_modes):
+    """The reduction's T (interface modes at the interface, identity elsewhere)."""
+    _, V = interface_modes(s, iface)
+    T = np.zeros((len(s.coords), len(r.coords)))
+    T[np.ix_([s.coords.index(c) for c in iface], range(n_modes))] = V[:, :n_modes]
+    T[[s.coords.index(c) for c in r.coords[n_modes:]], n_modes + np.arange(T.shape[1] - n_modes)] = 1
+    return T
+
+
+def eigh_and_bounds(K, M, K_abs=None, M_abs=None):
+    """Eigenvalues of the definite pencil (K, M) and first-order bounds, dlam = x^T (dK -
+    lam dM) x with x^T M x = 1: c n eps (|K| + |lam| |M|) |x|^2 (backward-stable eigh),
+    plus gamma_n (| |T|^T |K| |T| | + |lam| ...) |x|^2 where K = T^T K0 T was formed."""
+    n = K.shape[0]
+    w, X = scipy.linalg.eigh(K, M)
+    x2 = np.sum(X**2, axis=0)
+    b = C_LAPACK * n * EPS * (np.linalg.norm(K, 2) + np.abs(w) * np.linalg.norm(M, 2)) * x2
+    if K_abs is not None:
+        b += gamma(K_abs.shape[0]) * (np.linalg.norm(K_abs, 2)
+                                      + np.abs(w) * np.linalg.norm(M_abs, 2)) * x2
+    return w, b
+
+
+def reduced_eigh_and_bounds(s, iface, r, n_modes):
+    T = np.abs(basis(s, iface, r, n_modes))
+    return eigh_and_bounds(r.K, r.M, T.T @ np.abs(s.K) @ T, T.T @ np.abs(s.M) @ T)
+
+
 def test_all_interface_modes_is_exact_and_truncation_bounds_from_above():
     s, iface = three_segment_beam()
-    w_ref = scipy.linalg.eigh(s.K, s.M, eigvals_only=True)
+    w_ref, b_ref = eigh_and_bounds(s.K, s.M)
     f_if, _ = interface_modes(s, iface)
     assert np.count_nonzero(f_if == 0.0) == 6      # free assembly: 6 rigid interface modes
     full = reduce_interface(s, iface, len(iface))
-    np.testing.assert_allclose(scipy.linalg.eigh(full.K, full.M, eigvals_only=True)[6:],
-                               w_ref[6:], rtol=1e-9)
+    # an exact congruence: only the two eigensolves and forming T^T K T, T^T M T differ
+    w_full, b_full = reduced_eigh_and_bounds(s, iface, full, len(iface))
+    assert np.all(np.abs(w_full[6:] - w_ref[6:]) <= b_full[6:] + b_ref[6:])
     # Rayleigh-Ritz on nested subspaces: frequencies only rise, errors shrink as modes are added
-    errs = []
+    # (exact values: errs >= 0 and non-increasing; computed ones within the bounds)
+    errs, tol = [], []
     for k in (6, 8, 10, 12):
         r = reduce_interface(s, iface, k)
-        w = scipy.linalg.eigh(r.K, r.M, eigvals_only=True)[6:10]
-        errs.append(w / w_ref[6:10] - 1)
-    errs = np.array(errs)
-    assert np.all(errs >= -1e-9) and np.all(np.diff(errs, axis=0) <= 1e-9)
-    assert errs[0].max() > 1e-4 and np.abs(errs[-1]).max() < 1e-9
+        w, b = reduced_eigh_and_bounds(s, iface, r, k)
+        errs.append(w[6:10] / w_ref[6:10] - 1)
+        tol.append((b[6:10] + b_ref[6:10]) / w_ref[6:10] + gamma(2))
+    errs, tol = np.array(errs), np.array(tol)
+    assert np.all(errs >= -tol) and np.all(np.diff(errs, axis=0) <= tol[1:] + tol[:-1])
+    assert errs[0].max() > 1e-4 and np.all(np.abs(errs[-1]) <= tol[-1])
 
 
 def test_reduced_model_keeps_dofs_and_transforms_phi():
@@ -62,7 +94,18 @@ def test_reduced_model_keeps_dofs_and_transforms_phi():
     u = s.Phi @ np.linalg.solve(s.K - omega**2 * s.M, f)
     fr = r.Phi[r.dof_index("s1.n4.z")[0]]
     ur = r.Phi @ np.linalg.solve(r.K - omega**2 * r.M, fr)
-    np.testing.assert_allclose(ur, u, rtol=1e-7, atol=1e-12 * np.abs(u).max())
+    # both solves: c n eps cond(Z) |z| (plus forming T^T Z T for the reduced one), read
+    # out through |Phi| and |Phi T|
+    Z, Zr = s.K - omega**2 * s.M, r.K - omega**2 * r.M
+    T = np.abs(basis(s, iface, r, 12))
+    n = Z.shape[0]
+    z, zr = np.linalg.solve(Z, f), np.linalg.solve(Zr, fr)
+    dz = C_LAPACK * n * EPS * np.linalg.cond(Z) * np.linalg.norm(z)
+    dzr = ((C_LAPACK * n * EPS + gamma(n) * np.linalg.norm(T.T @ np.abs(Z) @ T, 2)
+            / np.linalg.norm(Zr, 2)) * np.linalg.cond(Zr) * np.linalg.norm(zr))
+    bound = (np.linalg.norm(s.Phi, 2) * dz + np.linalg.norm(r.Phi, 2) * dzr
+             + gamma(n) * (np.abs(s.Phi) @ np.abs(z) + np.abs(r.Phi) @ np.abs(zr)))
+    assert np.all(np.abs(ur - u) <= bound)
     assert r.metadata["interface_freq_hz"][:6] == [0.0] * 6
 
 
