@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import C_LAPACK, EPS, assert_within, evaluate_bound, formula_error
 
 from masst import Structure, couple
 from masst.errors import MatrixPropertyError, ValidationError
@@ -30,8 +31,9 @@ def test_table_converted_to_si():
     # the loader converts kN/m to N/m (x 1000) and keeps kg, N s/m as printed
     ch = seat_chain()
     assert ch.segment("seat").mass == M_S and ch.segment("seat").damping == C_S
-    assert ch.segment("seat").stiffness == pytest.approx(K_S, rel=1e-15)
-    assert ch.segment("cushion").stiffness == pytest.approx(K_C, rel=1e-15)
+    # one IEEE product (value x 1000) of the file's decimal, as the literal here: bit-equal
+    assert ch.segment("seat").stiffness == K_S
+    assert ch.segment("cushion").stiffness == K_C
     s = seat_cushion()
     prov = s.metadata["provenance"]
     assert prov["data_table"] == "seat_cushion" and prov["status"] == "published"
@@ -56,21 +58,33 @@ def test_shaken_floor_matches_closed_form():
     sys = s.to_system(inputs=["floor.n.z:force"],
                       outputs=["floor.n.z:acc", "seat.seat.z:acc", "seat.cushion.z:acc"])
     ts, tc = closed_form_transmissibility(FREQ)
-    for f, ref_s, ref_c in zip(FREQ, ts, tc, strict=True):
+    h_bound = evaluate_bound(sys, 2j * np.pi * FREQ)
+    for k, (f, ref_s, ref_c) in enumerate(zip(FREQ, ts, tc, strict=True)):
         h = sys.evaluate(2j * np.pi * f)[:, 0]
-        # dense complex solve of 6 states vs the closed form: rounding only
-        assert h[1] / h[0] == pytest.approx(ref_s, rel=1e-10)
-        assert h[2] / h[0] == pytest.approx(ref_c, rel=1e-10)
+        # the solve bound (evaluate_bound) carried into h_i / h_0 (4e-12 ... 3e-9 relative;
+        # was 1e-10 everywhere), plus the closed form's few dozen roundings, whose sums
+        # cancel by at most 5x in this band
+        ratio = h_bound[k] * (1 + np.abs(h[1:]).max() / abs(h[0])) / abs(h[0])
+        ref = np.array([ref_s, ref_c])
+        assert_within(h[1:] / h[0], ref, ratio + formula_error(ref, 5 * 16), f"{f:.3g} Hz")
 
 
 def test_base_excitation_matches_closed_form():
     r = base_excitation(seat_cushion(), "floor.z", FREQ)
     ts, tc = closed_form_transmissibility(FREQ)
-    np.testing.assert_allclose(r.of("seat.z"), ts, rtol=1e-12)
-    np.testing.assert_allclose(r.of("cushion.z"), tc, rtol=1e-12)
+    # the partitioned 2x2 complex solve: cond(Z) c n eps, Z = K - w^2 M + i w C of the seat
+    # and cushion, plus the closed form's rounding (16 eps, cancelling by at most 5x)
+    w = 2 * np.pi * FREQ
+    K = np.array([[K_S + K_C, -K_C], [-K_C, K_C]])
+    C = np.array([[C_S + C_C, -C_C], [-C_C, C_C]])
+    cond = np.array([np.linalg.cond(K - x * x * np.diag([M_S, M_C]) + 1j * x * C) for x in w])
+    rtol = cond * C_LAPACK * 2 * EPS + 5 * 16 * EPS
+    np.testing.assert_array_less(np.abs(r.of("seat.z") - ts), rtol * np.abs(ts))
+    np.testing.assert_array_less(np.abs(r.of("cushion.z") - tc), rtol * np.abs(tc))
     np.testing.assert_allclose(r.of("floor.z"), 1.0, rtol=0, atol=0)
     # apparent mass tends to the total mass at low frequency (invariant)
     low = base_excitation(seat_cushion(), "floor.z", [1e-3])
+    # a physical limit, not rounding: the O(w^2 m / k) term is 2.5e-8 at 1e-3 Hz
     assert abs(low.apparent_mass[0]) == pytest.approx(M_S + M_C, rel=1e-6)
 
 
@@ -80,6 +94,8 @@ def test_natural_frequencies_and_poles():
     # det(K - w^2 M) = 0: m_s m_c w^4 - (m_s k_c + m_c (k_s + k_c)) w^2 + k_s k_c = 0
     a, b, c = M_S * M_C, -(M_S * K_C + M_C * (K_S + K_C)), K_S * K_C
     w2 = np.sort(np.roots([a, b, c]).real)
+    # empirical, not derived: np.roots' bound (polynomial_root_bound) is 2.9e-7 for these
+    # unbalanced coefficients, the measured error 2e-16
     np.testing.assert_allclose(f_hz, np.sqrt(w2) / (2 * np.pi), rtol=1e-12)
     # damped poles: roots of det(M s^2 + C s + K), the quartic expanded by hand
     p11 = np.array([M_S, C_S + C_C, K_S + K_C])
@@ -88,6 +104,9 @@ def test_natural_frequencies_and_poles():
     char = np.polysub(np.polymul(p11, p22), np.polymul(p12, p12))
     ref = np.sort_complex(np.roots(char))
     poles = np.sort_complex(fixed.to_system(inputs=[], outputs=[]).poles())
+    # masst's poles sit within their Wilkinson bounds (4.4e-10 relative); np.roots' bound of
+    # the reference (polynomial_root_bound) is 3.5e-7, the measured difference 1.1e-15:
+    # kept at 1e-9, empirical
     np.testing.assert_allclose(poles, ref, rtol=1e-9)
 
 
