@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from error_bounds import EPS
 
 from masst import Structure
 from masst.errors import DuplicateNameError, NameLookupError, OutOfRangeError, ValidationError
@@ -40,8 +41,15 @@ def test_base_excitation_with_a_grounded_structure():
     w = 2 * np.pi * f
     r = base_excitation(s, "b.z", f)
     x = k1 / (k1 + k2 - w ** 2 * m)
-    np.testing.assert_allclose(r.of("m.z"), x, rtol=1e-13)
-    np.testing.assert_allclose(r.apparent_mass, k1 * (1 - x) / (-w ** 2), rtol=1e-12)
+    # a 1x1 solve either side: the denominator k1 + k2 - w^2 m cancels by
+    # kappa = (k1 + k2 + w^2 m) / |k1 + k2 - w^2 m| (at most 2 here), so each side errs by
+    # (4 + 3 kappa) eps; 1 - x cancels by (1 + |x|) / |1 - x|, plus 8 eps for the force
+    kappa = (k1 + k2 + w ** 2 * m) / np.abs(k1 + k2 - w ** 2 * m)
+    rtol_x = 2 * (4 + 3 * kappa) * EPS
+    np.testing.assert_array_less(np.abs(r.of("m.z") - x), rtol_x * np.abs(x))
+    am = k1 * (1 - x) / (-w ** 2)
+    rtol_am = rtol_x * np.abs(x) * (1 + np.abs(x)) / np.abs(1 - x) + 8 * EPS
+    np.testing.assert_array_less(np.abs(r.apparent_mass - am), rtol_am * np.abs(am))
 
 
 def test_errors():
