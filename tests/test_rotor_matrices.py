@@ -135,16 +135,16 @@ def test_a_foreign_csv_folder_is_refused_and_kept(rotor, tmp_path):
 
     folder = tmp_path / "rotor_csv"
     folder.mkdir()
-    (folder / "K.csv").write_text("1,2\n3,4\n")          # the user's K, no MASST-py mark
+    (folder / "K.csv").write_text("1,2\n3,4\n")          # the user's K, no MASST-py export
     (folder / "notes.txt").write_text("mine")
-    with pytest.raises(OutputExistsError, match="K.csv.*not written by MASST-py"):
+    with pytest.raises(OutputExistsError, match="rotor_csv.*holds no MASST output"):
         write_rotor_matrices(rotor, folder)
-    # checked before anything is written: nothing added, nothing replaced
+    # refused before anything is written: nothing added, nothing replaced
     assert sorted(p.name for p in folder.iterdir()) == ["K.csv", "notes.txt"]
     assert (folder / "K.csv").read_text() == "1,2\n3,4\n"
     (folder / "K.csv").unlink()
     (folder / "rotor.json").write_text('{"coords": []}')  # a JSON file of the user's
-    with pytest.raises(OutputExistsError, match="rotor.json"):
+    with pytest.raises(OutputExistsError, match="holds no MASST output"):
         write_rotor_matrices(rotor, folder)
     assert (folder / "rotor.json").read_text() == '{"coords": []}'
     write_rotor_matrices(rotor, folder, force=True)
@@ -152,3 +152,4 @@ def test_a_foreign_csv_folder_is_refused_and_kept(rotor, tmp_path):
     assert (folder / "notes.txt").read_text() == "mine"
     with pytest.raises(OutputExistsError, match="existing file"):
         write_rotor_matrices(rotor, folder / "notes.txt", format="csv")
+    assert (folder / "notes.txt").read_text() == "mine"

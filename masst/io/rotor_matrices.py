@@ -38,7 +38,7 @@ import numpy as np
 from ..core.structure import Structure
 from ..errors import DimensionError, FileFormatError, ValidationError, unknown_name
 from .atomic import atomic_path
-from .outputs import OutputExistsError, check_output_file, written_by_masst
+from .outputs import check_output_file, owned_folder
 
 __all__ = ["read_rotor_matrices", "write_rotor_matrices", "ROTOR_FORMAT"]
 
@@ -242,11 +242,12 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
     the rotor builders. ``omega`` and ``n_blades`` default to the rotor's
     metadata. A CSV target folder is created when missing.
 
-    An existing file is replaced only if MASST-py wrote it, or with ``force=True``:
-    the HDF5 file carries its ``format`` attribute, the MAT file a MASST-py header
-    text, each CSV matrix a ``# MASST-py`` first line and ``rotor.json`` its
-    ``format`` entry. In a CSV folder every file about to be written is checked
-    before the first is written, and no other file of the folder is touched.
+    An existing file is replaced only if MASST-py wrote it, or with ``force=True``
+    (the HDF5 file carries its ``format`` attribute, the MAT file a MASST-py header
+    text). A CSV folder follows the rule of every MASST-py folder output
+    (:mod:`masst.io.outputs`): written whole, with a manifest; a non-empty folder that
+    holds no previous export is refused without ``force``, and no other file of the
+    folder is touched.
 
     Returns
     -------
@@ -256,7 +257,8 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
     Raises
     ------
     OutputExistsError
-        A target file exists and MASST-py did not write it (without ``force``).
+        A target file, or a non-empty CSV folder, that MASST-py did not write (without
+        ``force``).
     """
     if not isinstance(rotor, Structure):
         raise ValidationError(f"write_rotor_matrices: expected a Structure, found "
@@ -280,8 +282,6 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
 
     if kind in ("hdf5", "mat"):
         check_output_file(path, force=force, what="rotor matrices")
-    else:
-        _check_csv_folder(path, [f"{k}.csv" for k in arrays], force)
     if kind == "hdf5":
         import h5py
 
@@ -309,38 +309,16 @@ def write_rotor_matrices(rotor: Structure, path: str | os.PathLike, *, format: s
                 fh.write(f"MATLAB 5.0 MAT-file, written by MASST-py {__version__}"
                          .encode("ascii").ljust(116))
     else:
-        path.mkdir(parents=True, exist_ok=True)
-        for k, v in arrays.items():
-            with atomic_path(path / f"{k}.csv") as tmp:
-                np.savetxt(tmp, v.reshape(v.shape[0], -1), delimiter=",", fmt="%.17g",
-                           header=f"MASST-py {__version__} rotor matrix {k}", comments="# ")
-        meta = dict(names, omega=float(omega), n_blades=int(n_blades), source=source,
-                    units="SI (kg, m, s, N, rad)", format=ROTOR_FORMAT)
-        with atomic_path(path / "rotor.json") as tmp:
-            Path(tmp).write_text(json.dumps(meta, indent=1, allow_nan=True))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        # the folder rule of every MASST-py folder output (masst.io.outputs): written
+        # whole, with a manifest; only a previous export's own files are replaced
+        with owned_folder(path, "rotor-matrices", force=force, what="rotor matrices") as tmp:
+            for k, v in arrays.items():
+                np.savetxt(tmp / f"{k}.csv", v.reshape(v.shape[0], -1), delimiter=",",
+                           fmt="%.17g", header=f"MASST-py {__version__} rotor matrix {k}",
+                           comments="# ")
+            meta = dict(names, omega=float(omega), n_blades=int(n_blades), source=source,
+                        units="SI (kg, m, s, N, rad)")
+            (tmp / "rotor.json").write_text(json.dumps(meta, indent=1, allow_nan=True))
     return path
 
-
-def _check_csv_folder(path: Path, matrices: list[str], force: bool) -> None:
-    """Refuse a CSV rotor folder whose files about to be written MASST-py did not write."""
-    if path.exists() and not path.is_dir():
-        raise OutputExistsError(f"rotor matrices: {str(path)!r} is an existing file, not a "
-                                f"folder of CSV files")
-    if force or not path.is_dir():
-        return
-    foreign = [name for name in matrices if (path / name).exists()
-               and not written_by_masst(path / name)]
-    meta = path / "rotor.json"
-    if meta.exists() and not _our_rotor_json(meta):
-        foreign.append(meta.name)
-    if foreign:
-        raise OutputExistsError(f"rotor matrices: {', '.join(foreign)} in {str(path)!r} "
-                                f"exist and were not written by MASST-py: choose another "
-                                f"folder, or pass force=True to replace them")
-
-
-def _our_rotor_json(path: Path) -> bool:
-    try:
-        return json.loads(path.read_text()).get("format") == ROTOR_FORMAT
-    except (OSError, ValueError, AttributeError):
-        return False
