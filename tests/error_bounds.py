@@ -89,15 +89,36 @@ def eig_residual_bound(A) -> float:
     return (C_LAPACK + 1.0) * A.shape[0] * EPS * float(np.linalg.norm(A, 2))
 
 
-def eigenvalues_and_bounds(A) -> tuple[np.ndarray, np.ndarray]:
+def eigenvalues_and_bounds(A, data_error: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues of ``A`` (``np.linalg.eig``) and a bound on each one's error from a
-    backward-stable solver: ``kappa_i c n eps |A|_2`` (Wilkinson),
-    ``kappa_i = |w_i| |v_i| / |w_i^H v_i|``."""
+    backward-stable solver: ``kappa_i (c n eps |A|_2 + data_error)`` (Wilkinson),
+    ``kappa_i = |w_i| |v_i| / |w_i^H v_i|``; ``data_error`` bounds ``|dA|_2`` of the
+    rounding in forming ``A`` (or of entries a solver drops)."""
     A = np.asarray(A)
     lam, V = np.linalg.eig(A)
     W = np.linalg.inv(V)
     kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
-    return lam, kappa * C_LAPACK * A.shape[0] * EPS * float(np.linalg.norm(A, 2))
+    return lam, kappa * (C_LAPACK * A.shape[0] * EPS * float(np.linalg.norm(A, 2)) + data_error)
+
+
+def jordan_eigenvalue_bound(cond_x: float, perturbation: float, m: int) -> float:
+    """Bound on how far an eigenvalue of ``A + E`` lies from one of ``A = X J X^-1`` whose
+    largest Jordan block has size ``m``: ``d^m / (1 + d)^(m-1) <= kappa(X) |E|_2``
+    (Kahan, Parlett and Jiang, "Residual bounds on approximate eigensystems of nonnormal
+    matrices", SIAM J. Numer. Anal. 19, 1982; Bauer-Fike for ``m = 1``), solved for ``d``
+    by bisection. A Jordan pair at rounding ``delta`` splits by about ``sqrt(delta)``.
+    """
+    t = cond_x * perturbation
+    lo, hi = 0.0, max(1.0, 2 * t)
+    while hi ** m / (1 + hi) ** (m - 1) < t:
+        hi *= 2
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid ** m / (1 + mid) ** (m - 1) < t:
+            lo = mid
+        else:
+            hi = mid
+    return hi
 
 
 def transfer_and_derivative(A, B, C, s, D=None) -> tuple[complex, complex]:

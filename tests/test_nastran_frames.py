@@ -15,6 +15,7 @@ Card values are multiples of 1/8 and whole degrees, exact in float32 (OP2) and i
 
 import warnings
 
+import error_bounds as eb
 import fuzz_harness as fh
 import numpy as np
 import pytest
@@ -132,14 +133,47 @@ def expected_shapes(m):
     return np.concatenate(rows, axis=1).T
 
 
+def mixed_magnitudes(m):
+    """``|T| |v_cd|`` per shape entry (the layout of :func:`expected_shapes`): what a
+    relative error of each stored CD component becomes after the rotation to basic."""
+    mags = np.abs(m["cd_data"]).astype(float)
+    for k, (_, _, _, cd) in enumerate(GRIDS):
+        T = np.abs(cd_matrix(cd, m["pos"][k], frames()))
+        mags[:, k, :3] = mags[:, k, :3] @ T.T
+        mags[:, k, 3:] = mags[:, k, 3:] @ T.T
+    return expected_shapes({"basic": mags})
+
+
+def position_scale(cp, q):
+    """Magnitude a position's rounding scales with: the frame origins along the CP chain plus
+    the local radius times (1 + the angles in radians: the trig arguments' rounding)."""
+    fr = frames()
+    origins = {c[1]: (c[2], np.linalg.norm(fr[c[1]][1])) for c in COORDS}
+    scale, cid = 0.0, cp
+    while cid:
+        rid, o = origins[cid]
+        scale, cid = scale + o, rid
+    q = np.asarray(q, float)
+    kind = fr[cp][0]
+    angles = np.radians(np.abs(q[1:])) if kind == "S" else np.radians(abs(q[1])) if kind == "C" else 0.0
+    return scale + np.linalg.norm(local_to_rect(kind, q)) * (1 + np.sum(angles))
+
+
 def test_shapes_and_positions_from_local_systems_to_basic(tmp_path, model):
     write(tmp_path / "m.op2", model)
     md = read_op2_modes(tmp_path / "m.op2")
     ref = expected_shapes(model)
-    # float32 storage of the CD components, mixed by an orthogonal matrix
-    np.testing.assert_allclose(md.shapes, ref, rtol=0, atol=4 * EPS32 * np.abs(ref).max())
-    for (g, *_), p in zip(GRIDS, model["pos"], strict=True):
-        np.testing.assert_allclose(md.nodes[f"g{g}"], p, rtol=0, atol=1e-12)
+    # float32 storage of the CD components (relative 2^-24 each), mixed by the rotation: per
+    # entry u32 |T| |v_cd|, plus the double rounding of both T (frames, trig: gamma(64)) and
+    # the central-difference directions of cd_matrix (h^2 ~ 1e-10, rounding eps/h ~ 1e-11)
+    u32 = EPS32 / 2
+    eb.assert_within(md.shapes, ref, (u32 + eb.gamma(64) + 1e-9) * mixed_magnitudes(model),
+                     "basic shapes")
+    # positions: the reader's frames and trig against this file's formulas, each a few dozen
+    # roundings of the chain's origins and the local radius (card values exact in float32)
+    for (g, cp, q, _), p in zip(GRIDS, model["pos"], strict=True):
+        eb.assert_within(md.nodes[f"g{g}"], p, 2 * eb.gamma(64) * position_scale(cp, q),
+                         f"position g{g}")
     assert md.dofs[-2:] == ("s900.x", "s901.x") and "s900" not in md.nodes
     assert md.metadata["output_systems"] == "5 grids rotated from CD=[5, 6, 7] to basic"
     assert md.metadata["scalar_point_ids"] == SPOINTS
@@ -252,16 +286,29 @@ def test_declared_units_convert_to_si(tmp_path, units):
                        data=phi_src.T.reshape(6, 4, 6), freq_hz=np.zeros(6),
                        generalized_mass=mu_src, mode_ids=range(1, 7), grids=grids)
     md = read_op2_modes(tmp_path / "u.op2", units=units)
-    np.testing.assert_allclose(md.shapes, phi, rtol=0, atol=4 * EPS32 * np.abs(phi).max())
-    np.testing.assert_allclose(md.generalized_mass, 1.0, rtol=4 * EPS32)
+    # float32 values (relative u32 = 2^-24) of source-unit numbers made here in a few
+    # roundings, times the reader's SI factors (pint's definition chains: gamma(16))
+    u32, conv = EPS32 / 2, eb.gamma(16)
+    rel = u32 + 2 * conv
+    eb.assert_within(md.shapes, phi, rel * np.abs(phi), "shapes in SI")
+    eb.assert_within(md.generalized_mass, 1.0, rel, "generalized mass in SI")
     for k, pk in enumerate(p):
-        np.testing.assert_allclose(md.nodes[f"g{10 + k}"], pk, rtol=4 * EPS32)
-    # the imported model has the mass of the point masses (float32 file: ~1e-6)
-    np.testing.assert_allclose(md.rigid_body_mass(), M_rb, rtol=0, atol=1e-5 * M_rb.max())
+        eb.assert_within(md.nodes[f"g{10 + k}"], pk, rel * np.abs(pk), f"node g{10 + k}")
+    # rigid-body mass A^-T diag(mu) A^-1 with A = R^+ Phi fitted from the stored shapes and
+    # positions: dA = R^+ (dPhi - dR A), |A^-1 dA| <= e, so |dM| <= 2 e |M| + |A^-1|^2 |dmu|
+    # (first order; (1 + e)^2 ~ 1 + 2.01 e covers the rest)
+    R = phi @ np.linalg.cholesky(M_rb).T              # R A = phi, A^-1 = chol(M_rb)^T
+    A_inv = np.linalg.cholesky(M_rb).T
+    e = (np.linalg.norm(A_inv, 2) * np.linalg.norm(np.linalg.pinv(R), 2) * rel
+         * (np.linalg.norm(phi) + np.linalg.norm(R) * np.linalg.norm(np.linalg.inv(A_inv), 2)))
+    d_m = 2.01 * e * np.linalg.norm(M_rb, 2) + np.linalg.norm(A_inv, 2) ** 2 * rel
+    eb.assert_within(md.rigid_body_mass(), M_rb, d_m + eb.gamma(64) * np.abs(M_rb).max(),
+                     "rigid-body mass")
     meta = md.metadata["source_units"]
     assert meta["name"] == units
-    assert meta["length_m"] == pytest.approx(length, rel=1e-12)
-    assert meta["mass_kg"] == pytest.approx(mass, rel=1e-12)
+    # pint's definition chains against the exact SI definitions written here
+    eb.assert_within(meta["length_m"], length, conv * length, "length factor")
+    eb.assert_within(meta["mass_kg"], mass, conv * mass, "mass factor")
     # an undeclared inch model is 1/0.0254 m too large: the mass is not the point masses'
     raw = read_op2_modes(tmp_path / "u.op2")
     assert raw.metadata["source_units"]["name"] == "m-kg-s"
@@ -286,15 +333,17 @@ def test_declared_model_frame_rotates_positions_and_shapes(tmp_path, model):
 
 def test_source_unit_declarations():
     u = source_units({"length": "in", "force": "lbf", "time": "s"})
-    assert u.mass_kg == pytest.approx(LBF / IN, rel=1e-12)
+    # pint's chains (pound = 7000 grain, grain = 64.79891 mg, g_0, inch = yard / 36 ...)
+    # against two products here: a rounding count
+    eb.assert_within(u.mass_kg, LBF / IN, eb.gamma(16) * LBF / IN, "lbf s^2/in")
     with pytest.raises(ValueError, match="not consistent"):
         source_units({"length": "mm", "mass": "kg", "time": "s", "force": "N"})
     with pytest.raises(ValueError, match="named sets are"):
         source_units("mm-kg-fortnight")
     K = np.ones((2, 2))
-    np.testing.assert_allclose(source_units("in-lbf-s").to_si_matrix(K, ["a.x", "a.rx"],
-                                                                     "stiffness"),
-                               [[LBF / IN, LBF], [LBF, LBF * IN]], rtol=1e-12)
+    want = np.array([[LBF / IN, LBF], [LBF, LBF * IN]])
+    eb.assert_within(source_units("in-lbf-s").to_si_matrix(K, ["a.x", "a.rx"], "stiffness"),
+                     want, eb.gamma(20) * want, "stiffness factors")
 
 
 # -- F06 ---------------------------------------------------------------------------
@@ -315,9 +364,10 @@ def test_f06_stops_at_the_spc_forces_and_matches_the_op2(tmp_path, model):
     fh.write_bdf(tmp_path / "model.bdf", GRIDS, COORDS, SPOINTS)
     f06 = read_f06_modes(path, bdf=tmp_path / "model.bdf")
     ref = read_op2_modes(tmp_path / "m.op2")
-    # F06 prints 7 significant digits: relative 5e-7 of each printed value, mixed by T
-    np.testing.assert_allclose(f06.shapes, ref.shapes, rtol=0,
-                               atol=2e-6 * np.abs(ref.shapes).max())
+    # F06 prints 7 significant digits (d.dddddd E+xx): half a unit of the last is at most
+    # 5e-7 of each printed value, mixed by the rotation to basic as the float32 data are
+    eb.assert_within(f06.shapes, ref.shapes,
+                     (5e-7 * (1 + EPS32) + eb.gamma(64)) * mixed_magnitudes(model), "F06 vs OP2")
     assert f06.dofs == ref.dofs and f06.nodes == ref.nodes
 
 

@@ -7,6 +7,7 @@ for both pilots, and the margins are negative for G > 1.
 """
 
 import control as ct
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -56,15 +57,35 @@ def study_delta3():
     return population_study(heave_coning_system(delta3_deg=15.0), library="bdft/seed001/")
 
 
+def _ss_bound(sys, s):
+    """Solve bound of a python-control state space evaluated at ``s``, doubled for forming
+    its matrices from the spec (a 2x2 inverse and products: far fewer roundings per entry
+    than the solve's c n eps backward error)."""
+    return 2 * eb.transfer_bound(sys.A, sys.B, sys.C, s, sys.D)
+
+
+def _tf_bound(tf, s):
+    """Horner bound of a python-control transfer function ``num / den`` at ``s``, with each
+    coefficient's own rounding (products of mu, pi, tz, w0: gamma(8) relative)."""
+    num, den = tf.num[0][0], tf.den[0][0]
+    h = np.polyval(num, s) / np.polyval(den, s)
+    d_num = eb.polynomial_eval_bound(num, s) + eb.gamma(8) * np.polyval(np.abs(num), abs(s))
+    d_den = eb.polynomial_eval_bound(den, s) + eb.gamma(8) * np.polyval(np.abs(den), abs(s))
+    return (d_num + abs(h) * d_den) / abs(np.polyval(den, s)) + eb.EPS * abs(h)
+
+
 def test_models_match_the_spec():
     plant = heave_coning_system()
     ref = plant_from_spec()
     s = 2j * np.pi * F
-    np.testing.assert_allclose([plant.evaluate(x)[0, 0] for x in s], ref(s).ravel(), rtol=1e-10)
+    # both realizations' solve bounds (each formed from the spec in a few roundings)
+    eb.assert_within([plant.evaluate(x)[0, 0] for x in s], ref(s).ravel(),
+                     2 * eb.evaluate_bound(plant, s) + _ss_bound(ref, s), "heave-coning plant")
     for key, row in RUNS.items():
         h = masst.library.get(f"bdft/seed001/{key}")
-        np.testing.assert_allclose([h.evaluate(x)[0, 0] for x in s],
-                                   bdft_from_spec(*row)(s).ravel(), rtol=1e-10)
+        ref_h = bdft_from_spec(*row)
+        eb.assert_within([h.evaluate(x)[0, 0] for x in s], ref_h(s).ravel(),
+                         2 * eb.evaluate_bound(h, s) + [_tf_bound(ref_h, x) for x in s], key)
 
 
 def test_study_table_shape(study):
@@ -82,16 +103,45 @@ def test_critical_gear_ratio_per_run(study, key):
     # L = -H_ztheta H_BDFT built from the spec (5 states after cancellation: small, accurate)
     L1 = -plant_from_spec() * bdft_from_spec(*RUNS[key])
     gm, _, _, wpc, _, _ = ct.stability_margins(ct.minreal(ct.tf(L1), verbose=False))
+    # empirical tolerance: python-control's route (state space -> polynomials by slycot's
+    # tb04ad, minreal's root cancellation, np.roots) has no stated error bound; measured
+    # 2e-13 relative. The bounded check against the spec follows.
     assert crit.critical_gear_ratio == pytest.approx(gm, rel=1e-7)
     assert crit.freq_hz == pytest.approx(wpc / (2 * np.pi), rel=1e-7)
+    # bounded: at the critical gear ratio G and the crossing pole's frequency w the spec's
+    # loop satisfies G L1(jw) = -1, to G's bound (either route critical_gains takes), the
+    # pole's bound d_w carried by |dL1/ds|, and the spec's own evaluation error
+    loop = pilot_vehicle_loop(heave_coning_system(), masst.library.get(name), 1.0).loop
+    d_g, pole, d_pole = max((eb.critical_gain_routes_bound(loop.A, loop.B, loop.C,
+                                                           crit.critical_gear_ratio, loop.D,
+                                                           route=r_) for r_ in
+                             ("crossing", "abscissa")), key=lambda b: b[0])
+    w = 2 * np.pi * crit.freq_hz
+    P, H = plant_from_spec(), bdft_from_spec(*RUNS[key])
+    p, dp = eb.transfer_and_derivative(P.A, P.B, P.C, 1j * w, P.D)
+    num, den = H.num[0][0], H.den[0][0]
+    h = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+    dh = (np.polyval(np.polyder(num), 1j * w) - h * np.polyval(np.polyder(den), 1j * w)) \
+        / np.polyval(den, 1j * w)
+    L, dL = -p * h, -(dp * h + p * dh)
+    d_L = abs(h) * float(_ss_bound(P, 1j * w)[0]) + abs(p) * _tf_bound(H, 1j * w) + 2 * eb.EPS * abs(L)
+    G = crit.critical_gear_ratio
+    eb.assert_within(G * L, -1.0, abs(L) * d_g + G * abs(dL) * d_pole + G * d_L + 4 * eb.EPS,
+                     "G L1(jw) = -1")
     rows = [r for r in study.rows if r.pilot == name]
     for r in rows:
         m = r.margins
         # stable exactly below the critical gear ratio
         assert m.stable == (r.gear_ratio < crit.critical_gear_ratio)
-        # invariant of the linear loop: GM(G) = GM(1) / G
-        assert m.gain_margin_db == pytest.approx(20 * np.log10(crit.critical_gear_ratio
-                                                               / r.gear_ratio), abs=1e-7)
+        # invariant of the linear loop: GM(G) = GM(1) / G, to the gain margin's bound at G
+        # and the critical gear ratio's, in dB (20 / ln 10 per relative error)
+        lg = pilot_vehicle_loop(heave_coning_system(), masst.library.get(name),
+                                r.gear_ratio).loop
+        d_gm = eb.gain_margin_bound(lg.A, lg.B, lg.C, 2 * np.pi * m.phase_crossover_hz, lg.D)
+        want = 20 * np.log10(crit.critical_gear_ratio / r.gear_ratio)
+        eb.assert_within(m.gain_margin_db, want,
+                         20 / np.log(10) * (d_gm / m.gain_margin + d_g / G)
+                         + 8 * eb.EPS * abs(want), "GM(G) = GM(1) / G in dB")
     # the paper: critical G near 1, negative margins for G > 1 (here: below 1 for every run)
     assert 0.5 < crit.critical_gear_ratio < 1.0
     g11 = next(r for r in rows if r.gear_ratio == 1.1).margins
@@ -117,6 +167,8 @@ def test_pitch_flap_coupling_option(study, study_delta3):
     # reference for one run: python-control on the spec matrices with delta3
     L1 = -plant_from_spec(15.0) * bdft_from_spec(*RUNS["NP-01/run1"])
     gm = ct.stability_margins(ct.minreal(ct.tf(L1), verbose=False))[0]
+    # empirical, as in test_critical_gear_ratio_per_run (python-control's polynomial route
+    # has no stated bound; measured 1e-13)
     assert d3["bdft/seed001/NP-01/run1"] == pytest.approx(gm, rel=1e-7)
     means = [np.mean([v for k, v in d3.items() if p in k]) for p in ("NP-01", "PP-02")]
     assert all(0.95 < m_ < 1.2 for m_ in means)
@@ -129,8 +181,16 @@ def test_closed_loop_at_gear_ratio_is_interconnected_correctly():
     P, H = plant_from_spec(), bdft_from_spec(*RUNS["PP-02/run1"])
     for f in (0.3, 2.0, 3.6, 9.0):
         s = 2j * np.pi * f
-        ref = P(s) * 0.7 / (1 - P(s) * 0.7 * H(s))
-        assert pvs.closed_loop.evaluate(s)[0, 0] == pytest.approx(complex(ref), rel=1e-9)
+        p, h = complex(P(s)), complex(H(s))
+        ref = p * 0.7 / (1 - p * 0.7 * h)
+        # ours: the closed loop's solve bound; the reference: P's solve bound and H's Horner
+        # bound through a / (1 - a h), a = 0.7 p (first order), plus its few roundings
+        dp, dh = float(_ss_bound(P, s)[0]), _tf_bound(H, s)
+        q = 1 - 0.7 * p * h
+        d_ref = (0.7 * dp / abs(q) + abs(0.7 * p) * 0.7 * (dp * abs(h) + abs(p) * dh) / abs(q) ** 2
+                 + float(eb.formula_error(ref, 8)))
+        eb.assert_within(pvs.closed_loop.evaluate(s)[0, 0], ref,
+                         float(eb.evaluate_bound(pvs.closed_loop, s)[0]) + d_ref, "H_CL")
     m = margins(pvs.loop)
     assert m.stable and m.gain_margin > 1
 
@@ -180,9 +240,15 @@ def test_study_through_the_collective_lever_keeps_the_critical_gear_ratios(key):
     loop = model.select(outputs=["rot"], inputs=["theta_0"])
     loop = loop.replace(C=-np.asarray(loop.C), D=-np.asarray(loop.D))
     g = critical_gains(loop).critical_gain
-    # brentq locates each gain to 1e-13 relative (critical_gains): the two differ by at most
-    # twice that plus the eigenvalue rounding of the two realisations (state order)
-    assert g == pytest.approx(BEFORE_THE_LEVER[key], rel=1e-12)
+    # the recorded value (the pilot block straight into the gear) and this one (through the
+    # lever's interconnection) each lie within their loop's critical-gain bound (either
+    # route critical_gains takes, brentq's 1e-13 relative included)
+    before = pilot_vehicle_loop(heave_coning_system(), masst.library.get(f"bdft/seed001/{key}"),
+                                1.0).loop
+    d_k = sum(max(eb.critical_gain_routes_bound(lp.A, lp.B, lp.C, g, lp.D, route=r)[0]
+                  for r in ("crossing", "abscissa")) for lp in (before, loop))
+    eb.assert_within(g, BEFORE_THE_LEVER[key], d_k, "through the lever")
+    assert d_k < 1e-6 * g         # the 1 -+ 1e-6 checks below are outside the bound
     # closed through the lever and a gain block: the oscillatory pole pair crosses the
     # imaginary axis at g (the two poles at 0, heave position and BDFT integrator, are
     # fixed modes of the loop)
@@ -197,4 +263,8 @@ def test_study_through_the_collective_lever_keeps_the_critical_gear_ratios(key):
     # the lever adds kinematics: the grip moves with the hub plus L theta''
     s = 2j * np.pi * 2.5
     h = model.evaluate(s)
-    assert h[1, 0] == pytest.approx(h[2, 0] + 0.35 * s * s * h[0, 0], rel=1e-12)
+    # each entry within the model's solve bound, carried through the kinematic relation
+    d_h = float(eb.evaluate_bound(model, s)[0])
+    want = h[2, 0] + 0.35 * s * s * h[0, 0]
+    eb.assert_within(h[1, 0], want, d_h * (2 + 0.35 * abs(s) ** 2)
+                     + 4 * eb.EPS * (abs(h[2, 0]) + abs(0.35 * s * s * h[0, 0])), "grip = hub + L rot''")

@@ -44,13 +44,16 @@ def test_hessenberg_at_a_pole_gives_non_finite():
     ev = HessenbergEvaluator([[0.0, 1.0], [-4.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
     assert not np.isfinite(ev(np.array([2j]))).all()     # poles at +-2j
     assert not np.isfinite(ev.point(2j)).all()
-    assert ev(np.array([1j]))[0, 0, 0] == pytest.approx(1 / 3)
+    # 1 / (s^2 + 4) at s = j is 1/3: a backward-stable solve, within its bound
+    A, b, c = np.array([[0.0, 1.0], [-4.0, 0.0]]), np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]])
+    eb.assert_within(ev(np.array([1j]))[0, 0, 0], 1 / 3, eb.transfer_bound(A, b, c, 1j), "1/3")
 
 
 def test_static_evaluator():
     ev = HessenbergEvaluator(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[2.5]])
-    np.testing.assert_allclose(ev(np.array([1j, 2j])), [[[2.5, 2.5]]])
-    np.testing.assert_allclose(ev.point(1j), [[2.5]])
+    # no states: the response is D itself, exactly
+    np.testing.assert_array_equal(ev(np.array([1j, 2j])), [[[2.5, 2.5]]])
+    np.testing.assert_array_equal(ev.point(1j), [[2.5]])
 
 
 def test_minimal_part_removes_known_modes():
@@ -63,13 +66,25 @@ def test_minimal_part_removes_known_modes():
     rng = np.random.default_rng(2)
     T = np.linalg.qr(rng.standard_normal((5, 5)))[0] @ np.diag([1, 2, 0.5, 3, 1.5])
     Ti = np.linalg.inv(T)
-    mp = minimal_part(Ti @ A @ T, Ti @ B, C @ T, [[0.0]])
-    np.testing.assert_allclose(np.linalg.eigvals(mp.A), [-1.0], rtol=1e-10)
-    np.testing.assert_allclose(np.sort_complex(mp.fixed_modes),
-                               np.sort_complex([-3.0, -2.0, 0.0, 0.0]), atol=1e-7)
-    # the transfer function is unchanged: 1/(s + 1)
+    At, Bt, Ct = Ti @ A @ T, Ti @ B, C @ T
+    mp = minimal_part(At, Bt, Ct, [[0.0]])
+    # the two staircases and the removed blocks' eigensolver are each backward stable
+    # (c n eps |A|): the parts are exact for At + E, |E| <= 3 c n eps |At|; the simple
+    # eigenvalues move by Wilkinson's bound, the Jordan pair at 0 (Jordan basis Ti) by the
+    # Kahan-Parlett-Jiang bound ~ sqrt(kappa(T) |E|)
+    pert = 3 * eb.C_LAPACK * 5 * eb.EPS * np.linalg.norm(At, 2)
+    lam, lam_bound = eb.eigenvalues_and_bounds(At, data_error=2 * pert / 3)
+    simple = {v: lam_bound[np.argmin(np.abs(lam - v))] for v in (-1.0, -2.0, -3.0)}
+    eb.assert_within(np.linalg.eigvals(mp.A), [-1.0], simple[-1.0], "controllable, observable")
+    jordan = eb.jordan_eigenvalue_bound(np.linalg.cond(T), pert, 2)
+    eb.assert_within(np.sort_complex(mp.fixed_modes), np.sort_complex([-3.0, -2.0, 0.0, 0.0]),
+                     [simple[-3.0], simple[-2.0], jordan, jordan], "fixed modes")
+    # the transfer function is unchanged: 1/(s + 1), to the perturbation E carried through
+    # the full system plus the reduced part's own solve
     ev = HessenbergEvaluator(mp.A, mp.B, mp.C, mp.D)
-    assert ev.point(2j)[0, 0] == pytest.approx(1 / (2j + 1), rel=1e-12)
+    eb.assert_within(ev.point(2j)[0, 0], 1 / (2j + 1),
+                     3 * eb.transfer_bound(At, Bt, Ct, 2j)
+                     + eb.transfer_bound(mp.A, mp.B, mp.C, 2j), "1/(s + 1)")
 
 
 def test_minimal_part_of_a_minimal_system_keeps_everything(sys632):
@@ -83,8 +98,14 @@ def test_closed_loop_matrix_equals_python_control(sys632):
     sq = (A, B[:, :2], C[:2], D[:2, :2])
     ref = ct.feedback(ct.ss(*sq), 0.7 * np.eye(2))   # u = r - 0.7 y
     Acl = closed_loop_matrix(*sq, gain=0.7)
-    np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(Acl)),
-                               np.sort_complex(np.linalg.eigvals(ref.A)), rtol=1e-9)
+    # both form A - g B (I + g D)^-1 C (a 2x2 solve, cond(W) c m eps, and two products) and
+    # take eigenvalues backward stably: the sum of both Wilkinson bounds with that forming
+    W = np.eye(2) + 0.7 * sq[3]
+    forming = (eb.C_LAPACK * 6 * eb.EPS * (np.linalg.norm(A, 2) + 0.7 * np.linalg.cond(W)
+               * np.linalg.norm(sq[1], 2) * np.linalg.norm(np.linalg.solve(W, sq[2]), 2)))
+    lam, bound = eb.eigenvalues_and_bounds(Acl, data_error=forming)
+    r, c, err = _matched_errors(np.linalg.eigvals(ref.A), lam)
+    assert np.all(err <= 2 * bound[c]), (err / bound[c]).max()
 
 
 def test_closed_loop_matrix_ill_posed():
@@ -97,13 +118,27 @@ def test_transmission_zeros_known():
     sys = ct.ss(ct.zpk([-2.0, -5.0], [-1.0, -3.0, -4.0], 3.0))
     z = transmission_zeros(sys.A, sys.B, sys.C, sys.D)
     finite = np.sort(z.real)
-    np.testing.assert_allclose(finite, [-5.0, -2.0], rtol=1e-9)
+    # QZ of the pencil [[A, B], [C, D]] - z diag(I, 0) is backward stable; python-control's
+    # realization of the (exact, integer) polynomials is one more orthogonal reduction of
+    # the same size: twice the pencil bound of each finite zero
+    n = sys.A.shape[0]
+    Mp = np.block([[sys.A, sys.B], [sys.C, sys.D]])
+    Np = np.zeros_like(Mp)
+    Np[:n, :n] = np.eye(n)
+    lam, bound = eb.pencil_eigenvalues_and_bounds(Mp, Np)
+    near = [np.argmin(np.abs(lam - v)) for v in (-5.0, -2.0)]
+    assert z.size == 2 and np.array_equal(z.imag, [0.0, 0.0])
+    eb.assert_within(finite, [-5.0, -2.0], 2 * bound[near], "zeros")
 
 
 def test_feature_grid_clusters_around_light_poles():
     lam = np.array([-0.01 + 10.0j])
     lo, hi = feature_range(lam)
-    assert (lo, hi) == pytest.approx((0.1, 1000.0))
+    # two decades either side of |lambda| = hypot(0.01, 10): |.| (within an ulp of hypot,
+    # numpy's complex abs is not always the same routine), 10^-2 and the product
+    mag = np.hypot(0.01, 10.0)
+    eb.assert_within([lo, hi], [mag / 100, mag * 100], eb.gamma(4) * np.array([mag / 100, mag * 100]),
+                     "feature range")
     g = feature_grid(lam, lo, hi)
     near = g[np.abs(g - 10.0) <= 0.01]       # within one half-power bandwidth
     assert near.size >= 10
@@ -120,9 +155,11 @@ def test_refine_grid_resolves_the_phase():
         return np.exp(-1j * np.asarray(w))
 
     w, v = refine_grid(w0, evaluate(w0), evaluate, lambda x: x)
+    # the same operations as refine_grid's own phase test: bit-equal, so no margin
     steps = np.abs(np.angle(v[1:] / v[:-1], deg=True))
-    assert steps.max() <= 5.0 + 1e-9
-    np.testing.assert_allclose(v, evaluate(w))
+    assert steps.max() <= 5.0
+    # each value is evaluate() at its own frequency (complex exp is elementwise)
+    np.testing.assert_array_equal(v, evaluate(w))
 
 
 def test_rigid_body_jordan_pair_leaves_exactly():
@@ -145,7 +182,12 @@ def test_rigid_body_jordan_pair_leaves_exactly():
     assert np.array_equal(mp.fixed_modes, np.zeros(2, dtype=complex))   # exactly, no split
     loop = System(A, B, C, core.D, inputs=["e"], outputs=["y"])
     cg = critical_gains(loop, (1e-3, 1e3))
-    assert cg.stable_at_low_end and cg.critical_gain == pytest.approx(8.0, rel=1e-9)
+    # the structural removal is exact (no rounding), so the critical gain's bound is that of
+    # the minimal part by either route critical_gains may take
+    d_k = max(eb.critical_gain_routes_bound(mp.A, mp.B, mp.C, 8.0, mp.D, route=r)[0]
+              for r in ("crossing", "abscissa"))
+    assert cg.stable_at_low_end
+    eb.assert_within(cg.critical_gain, 8.0, d_k, "critical gain")
 
 
 def _matched_errors(got, ref):
@@ -183,11 +225,16 @@ def test_hessenberg_eigvals_agree_with_the_general_driver():
         Acl = closed_loop_matrix(mp.A, mp.B, mp.C, mp.D, gain)
         ref, bound = _eig_bound(Acl)
         r, c, err = _matched_errors(closed_loop_eigvals(mp, gain), ref)
-        assert np.all(err <= 2 * bound[c] + 1e-14 * np.abs(ref[c])), gain
+        # the Hessenberg route drops the entries above the superdiagonal (rounding residue
+        # of C times B): a perturbation of their norm, carried by kappa_i
+        dropped = np.linalg.norm(np.triu(Acl, 2), 2)
+        assert np.all(err <= 2 * bound[c] + bound[c] / (n * eb.EPS * np.linalg.norm(Acl))
+                      * dropped), gain
     # a companion matrix (upper Hessenberg): roots of (s + 1)(s + 2)(s + 3)
     H = np.array([[-6.0, -11.0, -6.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-    np.testing.assert_allclose(np.sort(hessenberg_eigvals(H).real), [-3.0, -2.0, -1.0],
-                               rtol=1e-13)
+    lam, bound = eb.eigenvalues_and_bounds(H)
+    eb.assert_within(np.sort(hessenberg_eigvals(H).real), [-3.0, -2.0, -1.0],
+                     bound[np.argsort(lam.real)], "companion roots")
     assert hessenberg_eigvals(np.zeros((0, 0))).size == 0
 
 
@@ -199,8 +246,9 @@ def test_several_outputs_keep_the_general_driver(sys632):
     assert mp.lower_hessenberg
     mp2 = minimal_part(A, B, C[:2], D[:2])
     assert not mp2.lower_hessenberg
-    np.testing.assert_allclose(np.sort_complex(closed_loop_eigvals(mp2, 0.0)),
-                               np.sort_complex(np.linalg.eigvals(mp2.A)), rtol=1e-12)
+    # at gain 0 the closed loop is A - 0 B W^-1 C = A exactly, and the general driver is
+    # scipy's dgeev: bit-equal
+    np.testing.assert_array_equal(closed_loop_eigvals(mp2, 0.0), scipy.linalg.eigvals(mp2.A))
 
 
 def _part(A):
@@ -219,12 +267,15 @@ def test_a_rigid_body_pair_split_by_rounding_is_at_the_origin():
     ev = closed_loop_eigvals(mp, 0.0)
     mask = at_origin(mp, 0.0, ev)
     # the right half-plane one is marked (its partner -1e-7 is stable either way)
-    assert ev[mask].tolist() == pytest.approx([1e-7], rel=1e-6)
+    # the pair decouples exactly (a zero subdiagonal: QR deflates there), and LAPACK's
+    # 2x2 standardisation (dlanv2) returns sqrt(b c) in a few roundings
+    eb.assert_within(ev[mask], [1e-7], eb.gamma(8) * 1e-7, "split pair")
     assert not mask[np.abs(ev) > 1.0].any()    # the stiff mode is not touched
     # a slow unstable pole that the computation resolves (kappa = 1: bound 7e-10) counts
     lone = _part(scipy.linalg.block_diag(stiff, [[1e-7]]))
     ev = closed_loop_eigvals(lone, 0.0)
-    assert not at_origin(lone, 0.0, ev).any() and ev.real.max() == pytest.approx(1e-7, rel=1e-6)
+    # a deflated 1x1 block's eigenvalue is its entry (balancing scales by powers of 2)
+    assert not at_origin(lone, 0.0, ev).any() and ev.real.max() == 1e-7
     # nothing in the right half-plane: nothing to decide (and no eigenvectors computed)
     stable = _part(scipy.linalg.block_diag(stiff, [[-1e-7]]))
     assert not at_origin(stable, 0.0, closed_loop_eigvals(stable, 0.0)).any()
