@@ -190,16 +190,11 @@ def gvi_of_model(asm, model: System, response=None) -> GVIRun:
         summary = nbrev(result, nb.n_blades, rotor_hz, nb.band_pct / 100.0)
         harmonic = harmonic_of_model(asm, model, rotor_hz)
         if nb.speed_range_pct is not None:
-            from ..indices import gvi_from_response
             from .modes import modes_table
             from .operating_band import operating_band
 
-            def unit_at(m, f_hz):
-                fr = frequency_response(m, np.array([f_hz]), inputs=[inp])
-                return gvi_from_response(fr, signals, input=inp, **gvi_options(asm))
-
-            band = operating_band(asm, model, harmonic, unit_at,
-                                  lambda m, hz: harmonic_of_model(asm, m, hz), modes_table)
+            band = operating_band(asm, model, harmonic,
+                                  lambda models, hz: band_indices(asm, models, hz), modes_table)
     shown = tuple(n for n in gvi_output_names(asm) if n in response.outputs)
     return GVIRun(model, response, result, summary, harmonic,
                   dict(model.metadata.get("parameters_si", {})), shown, band, spec.hub_loads)
@@ -231,6 +226,28 @@ def gvi_signals(asm):
                       display_z=spec.display_z if spec.vvi == "relative" else None)
 
 
+def _hub_loads(asm):
+    """``(loads, harmonics)`` of the configured hub loads, or None.
+
+    ``loads``: loaded input -> complex amplitudes per harmonic. The six-component load set
+    (``hub_loads``) wins over the single-input ``hub_load_spectrum``.
+    """
+    from ..indices import HUB_LOAD_COMPONENTS
+
+    spec = asm.analysis.gvi
+    if spec.hub_loads is not None:
+        ls = spec.hub_loads.loads
+        loads = {name: ls.loads[HUB_LOAD_COMPONENTS.index(comp)]
+                 for comp, name in spec.hub_loads.inputs.items()}
+        return loads, np.asarray(ls.harmonics)
+    if spec.hub_load_spectrum:
+        harmonics = np.array(sorted(spec.hub_load_spectrum))
+        inp = spec.input or asm.input_names[0]
+        return {inp: np.array([spec.hub_load_spectrum[h] for h in harmonics],
+                              dtype=complex)}, harmonics
+    return None
+
+
 def harmonic_of_model(asm, model: System, rotor_hz: float):
     """Indices under the configured hub loads at rotor speed ``rotor_hz`` (rev/s), or None.
 
@@ -238,25 +255,79 @@ def harmonic_of_model(asm, model: System, rotor_hz: float):
     ``hub_load_spectrum``; either way the responses of all loaded inputs are
     superposed with their phasors before weighting.
     """
-    from ..indices import HUB_LOAD_COMPONENTS, harmonic_gvi_from_response
+    from ..indices import harmonic_gvi_from_response
     from ..sweep import frequency_response
 
-    spec = asm.analysis.gvi
-    if spec.hub_loads is not None:
-        ls = spec.hub_loads.loads
-        loads = {name: ls.loads[HUB_LOAD_COMPONENTS.index(comp)]
-                 for comp, name in spec.hub_loads.inputs.items()}
-        harmonics = ls.harmonics
-    elif spec.hub_load_spectrum:
-        harmonics = np.array(sorted(spec.hub_load_spectrum))
-        inp = spec.input or asm.input_names[0]
-        loads = {inp: np.array([spec.hub_load_spectrum[h] for h in harmonics], dtype=complex)}
-    else:
+    config = _hub_loads(asm)
+    if config is None:
         return None
-    freqs = np.asarray(harmonics) * rotor_hz
-    at = frequency_response(model, freqs, inputs=list(loads))
-    return harmonic_gvi_from_response(at, rotor_hz, loads, harmonics, gvi_signals(asm),
+    loads, harmonics = config
+    signals = gvi_signals(asm)
+    at = frequency_response(model, harmonics * rotor_hz, inputs=list(loads),
+                            outputs=list(dict.fromkeys(signals.outputs())))
+    return harmonic_gvi_from_response(at, rotor_hz, loads, harmonics, signals,
                                       **gvi_options(asm))
+
+
+def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
+    """Indices at ``N_b Omega`` per unit GVI input and under the hub loads, per rotor speed.
+
+    ``models[i]`` is the model at rotor speed ``rotor_hz[i]`` (rev/s). Each model is
+    evaluated once, at its harmonics and N_b/rev, for the GVI input and every loaded
+    input; the indices of all speeds are then worked out together (they are pointwise
+    in frequency: the same numbers as one speed at a time, up to rounding).
+
+    Returns
+    -------
+    unit : ndarray, shape (ns, 5)
+        ``cvi hvi vvi fvi gvi`` per unit GVI input.
+    load : ndarray, shape (ns, 5) or None
+        The same under the hub loads (RSS over the harmonics), None without loads.
+    """
+    from ..indices import apply_load_spectrum, gvi_from_response
+    from ..indices.harmonics import combine_harmonics
+    from ..sweep import FrequencyResponse, frequency_response
+
+    _, inp = gvi_sweep(asm)
+    nb = asm.analysis.nb_rev
+    signals = gvi_signals(asm)
+    options = gvi_options(asm)
+    outputs = list(dict.fromkeys(signals.outputs()))
+    rotor_hz = np.asarray(rotor_hz, dtype=float)
+    config = _hub_loads(asm)
+    loads, harmonics = config if config is not None else ({}, np.zeros(0, dtype=int))
+    inputs = list(loads) + ([] if inp in loads else [inp])
+    nh = harmonics.size
+    hit = np.flatnonzero(harmonics == nb.n_blades)
+    i_unit = int(hit[0]) if hit.size else nh    # N_b/rev among the harmonics, or added
+    at = []
+    for m, hz in zip(models, rotor_hz, strict=True):
+        freqs = harmonics * hz if hit.size else np.append(harmonics * hz, nb.n_blades * hz)
+        at.append(frequency_response(m, freqs, inputs=inputs, outputs=outputs))
+    R = np.stack([fr.response for fr in at])           # (speeds, outputs, inputs, freqs)
+    j_unit = inputs.index(inp)
+    unit_fr = FrequencyResponse(nb.n_blades * rotor_hz, R[:, :, j_unit, i_unit].T[:, None, :],
+                                (inp,), outputs, (at[0].input_units[j_unit],),
+                                at[0].output_units, "band points", "band")
+    unit = _five(gvi_from_response(unit_fr, signals, input=inp, **options))
+    if not loads:
+        return unit, None
+    # the phasors a_ok = sum_j H_oj(k Omega) F_jk of every speed, speed-major
+    ns, p = R.shape[:2]
+    H = R[:, :, :len(loads), :nh].transpose(1, 2, 0, 3).reshape(p, len(loads), ns * nh)
+    F = np.tile(np.array([loads[name] for name in loads], dtype=complex), (1, ns))
+    acc = apply_load_spectrum(H, F)
+    load_fr = FrequencyResponse((rotor_hz[:, None] * harmonics).ravel(), acc[:, None, :],
+                                ("hub loads",), outputs, ("",), at[0].output_units,
+                                "band points under the hub loads", "band")
+    per = gvi_from_response(load_fr, signals, input="hub loads", **options)
+    return unit, _five(combine_harmonics(per, ns))
+
+
+def _five(result) -> np.ndarray:
+    """``cvi hvi vvi fvi gvi`` of every entry, shape (nf, 5)."""
+    return np.column_stack([np.asarray(result.get(n), dtype=float)
+                            for n in ("cvi", "hvi", "vvi", "fvi", "gvi")])
 
 
 def gvi_table(run: GVIRun, asm) -> list[str]:

@@ -79,11 +79,7 @@ class OperatingBand:
 
 
 
-def _values(result) -> np.ndarray:
-    return np.array([float(np.ravel(result.get(n))[0]) for n in _NAMES])
-
-
-def operating_band(asm, model, harmonic, unit_indices, load_indices, modes) -> OperatingBand:
+def operating_band(asm, model, harmonic, band_indices, modes) -> OperatingBand:
     """Evaluate the configured rotor-speed band (``analysis.nb_rev.speed_range_pct``).
 
     Parameters
@@ -92,11 +88,11 @@ def operating_band(asm, model, harmonic, unit_indices, load_indices, modes) -> O
     model : System
         The nominal model (built from ``asm``).
     harmonic : HarmonicGVIResult or None
-        Indices under the hub loads at the nominal speed.
-    unit_indices : callable ``(model, f_hz) -> GVIResult``
-        Per-unit indices of a model at one frequency.
-    load_indices : callable ``(model, rotor_hz) -> HarmonicGVIResult``
-        Indices under the hub loads at a rotor speed (rev/s).
+        Indices under the hub loads at the nominal speed (None: no loads configured).
+    band_indices : callable ``(models, rotor_hz) -> (unit, load)``
+        The indices ``cvi hvi vvi fvi gvi`` of each model at its rotor speed (rev/s):
+        per unit GVI input at ``N_b Omega``, shape (ns, 5), and under the hub loads,
+        (ns, 5) or None (:func:`masst.analyses.gvi.band_indices`).
     modes : callable ``(model, f_max_hz, bands=[(lo, hi), ...]) -> list of ModeRow``
         The modes up to ``f_max_hz``; those outside the bands (Hz) may be left out
         (:func:`masst.analyses.modes.modes_table`).
@@ -116,17 +112,11 @@ def operating_band(asm, model, harmonic, unit_indices, load_indices, modes) -> O
         from ..assembly.prepared import shared_prepared
 
         prepared = shared_prepared(asm)
-    unit_vals, load_vals = [], []
-    for p, om in zip(pct, speeds, strict=True):
-        m = model
-        if rebuilt and p != 100.0:
-            m = prepared.build(asm, **{**params, nb.parameter: float(om)})
-        unit_vals.append(_values(unit_indices(m, nb.n_blades * om / (2 * np.pi))))
-        if harmonic is not None:
-            h = harmonic if p == 100.0 else load_indices(m, om / (2 * np.pi))
-            load_vals.append(_values(h.combined))
-    unit_vals = np.array(unit_vals)
-    load_vals = np.array(load_vals) if harmonic is not None else None
+    models = [prepared.build(asm, **{**params, nb.parameter: float(om)})
+              if rebuilt and p != 100.0 else model for p, om in zip(pct, speeds, strict=True)]
+    unit_vals, load_vals = band_indices(models, speeds / (2 * np.pi))
+    if harmonic is None:
+        load_vals = None
     i0 = int(np.flatnonzero(pct == 100.0)[0])
     harmonics = sorted({nb.n_blades} | set(() if harmonic is None else
                                            (int(k) for k in harmonic.harmonics)))

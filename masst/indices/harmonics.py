@@ -35,7 +35,8 @@ from ..harmonic_numbers import as_harmonics
 from .contributions import WeightBounds
 from .gvi import GVIResult, gvi, gvi_from_subindices
 
-__all__ = ["HarmonicGVIResult", "harmonic_gvi", "apply_load_spectrum", "as_harmonics"]
+__all__ = ["HarmonicGVIResult", "harmonic_gvi", "apply_load_spectrum", "as_harmonics",
+           "combine_harmonics"]
 
 
 def apply_load_spectrum(response, loads) -> np.ndarray:
@@ -93,10 +94,30 @@ class HarmonicGVIResult:
 
 
 
-def _combine(per: GVIResult) -> GVIResult:
-    subs = np.sqrt(np.sum(per.subindices ** 2, axis=1))[:, None]
+def combine_harmonics(per: GVIResult, n_groups: int = 1) -> GVIResult:
+    """Root-sum-square over the harmonics of ``n_groups`` consecutive groups of entries.
+
+    ``per`` holds the per-harmonic indices of ``n_groups`` load cases (e.g. rotor speeds),
+    ``nh`` harmonics each, group-major; the result has one entry per group
+    (``freq_hz`` zero), each combined as :func:`harmonic_gvi` combines one.
+
+    Examples
+    --------
+    Two speeds of two harmonics each, the CVI alone (weights 1, 0, 0, 0):
+
+    >>> import numpy as np
+    >>> from masst.indices import gvi_from_subindices
+    >>> from masst.indices.harmonics import combine_harmonics
+    >>> zero = np.zeros(4)
+    >>> per = gvi_from_subindices([25.0, 50.0, 26.0, 52.0], [3.0, 4.0, 6.0, 8.0], zero, zero,
+    ...                           zero, weights=(1, 0, 0, 0))
+    >>> combine_harmonics(per, 2).gvi.tolist()
+    [5.0, 10.0]
+    """
+    subs = per.subindices.reshape(4, n_groups, -1)
+    subs = np.sqrt(np.sum(subs ** 2, axis=2))
     b = per.bounded
-    return gvi_from_subindices(np.zeros(1), *subs, weights=per.weights,
+    return gvi_from_subindices(np.zeros(n_groups), *subs, weights=per.weights,
                                bounds=None if b is None else b.bounds,
                                envelope_method="greedy" if b is None else b.method,
                                convention=per.convention, units=per.units,
@@ -149,5 +170,5 @@ def harmonic_gvi(rotor_hz: float, harmonics, *, seat_z, hand_col, hand_cyc, eye_
     h = as_harmonics(harmonics)
     per = gvi(h * rotor_hz, seat_z=seat_z, hand_col=hand_col, hand_cyc=hand_cyc, eye_z=eye_z,
               foot=foot, seat_x=seat_x, seat_y=seat_y, weights=weights, bounds=bounds, **kwargs)
-    return HarmonicGVIResult(rotor_hz, h, per, _nan_freq(_combine(per)))
+    return HarmonicGVIResult(rotor_hz, h, per, _nan_freq(combine_harmonics(per)))
 
