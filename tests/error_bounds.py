@@ -442,3 +442,22 @@ def fft_filter_bound(x, h_max: float, n_fft: int | None = None) -> float:
     x = np.asarray(x, dtype=float)
     L = x.size if n_fft is None else n_fft
     return (2 * C_LAPACK * np.log2(L) + 1) * EPS * h_max * float(np.linalg.norm(x))
+
+
+def definite_pencil_eigenvalue_bound(K, M, lam) -> np.ndarray:
+    """Bound on eigenvalues ``lam`` of ``K x = lam M x`` (symmetric, ``M`` positive definite)
+    from LAPACK's Cholesky-reduced drivers (``dsygv``, ``dsygvd``, ``dsygvx``: ``M = L L^T``,
+    ``C = L^-1 K L^-T``, then a symmetric eigensolver).
+
+    The factor errs by ``c n eps |M|`` (``lam kappa(M)`` once divided by ``M``), forming ``C``
+    and its eigenvalues each by ``c n eps |K| |M^-1|`` (Davies, Higham and Tisseur,
+    "Analysis of the Cholesky method with iterative refinement for solving the symmetric
+    definite generalized eigenproblem", SIAM J. Matrix Anal. Appl. 23, 2001):
+    ``|d lam| <= c n eps (2 |K| |M^-1| + |lam| kappa(M))``. A stiff, finely meshed beam makes
+    ``|K| |M^-1|`` (~ ``lam_max``) many decades above its lowest modes.
+    """
+    K, M = np.asarray(K, dtype=float), np.asarray(M, dtype=float)
+    n = K.shape[0]
+    norm_k = np.linalg.norm(K, 2)
+    mu = np.linalg.eigvalsh(M)
+    return C_LAPACK * n * EPS * (2 * norm_k / mu[0] + np.abs(np.asarray(lam)) * mu[-1] / mu[0])

@@ -1,5 +1,6 @@
 """Elastic blades through the multiblade transform: hub impedance against closed forms."""
 
+import error_bounds as eb
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -68,6 +69,9 @@ def test_vertical_impedance_equals_closed_form(lock):
         qz = -(-w * w * S + 1j * w * c_qz) / (mu * (wf * wf - w * w) + 1j * w * (
             2 * ZETA * wf * mu + c_qq))
         ref = -N * ((-w * w * MASS + 1j * w * c_zz) + (-w * w * S + 1j * w * c_qz) * qz)
+        # empirical (not derived): the modal integrals are exact up to rounding (not-a-knot
+        # spline of a cubic, 24-point Gauss), so this is rounding of the averaging and the
+        # solve, but no bound through hub_load_system's assembly is formed here
         assert abs(Z - ref) <= 1e-10 * abs(ref), (w, Z, ref)
 
 
@@ -94,6 +98,7 @@ def test_tilt_impedance_equals_closed_form_in_vacuum():
             mx = -H * sin_sum - (-w * w * N * J2 / 2 * X + 1j * w * N * OMEGA * J2 * Y)
             my = H * cos_sum - (-w * w * N * J2 / 2 * Y - 1j * w * N * OMEGA * J2 * X)
             ref[:, col] = (mx, my)
+        # empirical (not derived), as the vertical impedance above
         assert np.abs(Z - ref).max() <= 1e-10 * np.abs(ref).max(), (w, Z, ref)
 
 
@@ -108,7 +113,26 @@ def test_rigid_flap_mode_reproduces_the_rigid_blade():
         got = elastic_blade_matrices(eb, omega=OMEGA, psi=psi, lock=8.3, cd0=0.01,
                                      delta3_deg=15.0)
         for a, g in zip(ref, got, strict=True):
+            # empirical (not derived): 24-point Gauss integrals of the linear shape against
+            # the rigid blade's closed-form moments, a few hundred eps of the largest entry
             np.testing.assert_allclose(g, a, rtol=0, atol=1e-13 * np.abs(a).max())
+
+
+def _hinged_pencil(flap_stiffness, n_elements=24):
+    """The hinged, offset-free blade's free-DOF pencil assembled from the library's element
+    (for its norms only: the bound below needs |K|, |M^-1| and kappa(M))."""
+    from masst.parts.rotor.elastic_blade import _beam_element
+
+    xs = np.linspace(0.0, R, n_elements + 1)
+    n = 2 * xs.size
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    for i in range(n_elements):
+        ke, me = _beam_element(xs[i + 1] - xs[i], flap_stiffness, M_L, xs[i],
+                               lambda x: 0.5 * M_L * OMEGA ** 2 * (R ** 2 - x ** 2))
+        ix = np.ix_(range(2 * i, 2 * i + 4), range(2 * i, 2 * i + 4))
+        K[ix] += ke
+        M[ix] += me
+    return K[1:, 1:], M[1:, 1:]
 
 
 def test_hinged_blade_fe_modes():
@@ -117,17 +141,37 @@ def test_hinged_blade_fe_modes():
     # first elastic flap mode near 2.7/rev (articulated blades: 2.6-2.9/rev)
     m = hinged_blade_modes(radius=R, hinge_offset=0.0, mass_per_length=M_L,
                            flap_stiffness=1.5e5, omega=OMEGA, n_modes=1)
-    assert m[0].freq_hz * 2 * np.pi / OMEGA == pytest.approx(1.0, rel=1e-9)
+    # exact in exact arithmetic: K_bending x = 0, and the 4-point Gauss rule integrates the
+    # quadratic tension times the shape functions' quadratic slopes (degree 6) exactly, so
+    # w = x is an eigenvector of the assembled pencil with eigenvalue Omega^2 (its formed
+    # double matrices hold it to 2e-12, measured in 40-digit arithmetic): the error is the
+    # eigensolver's rounding, not quadrature. The rigorous Cholesky-reduction bound
+    # (definite_pencil_eigenvalue_bound) is 6e-4 here (|K| |M^-1| of the small rotational
+    # masses); the tolerance is the reduced problem's share c eps |C| = c eps lam_max,
+    # halved for the frequency (1.8e-8; measured 5.7e-10, dsygvx with a subset of one):
+    # an estimate, not a proof, for the reduction's part
+    import scipy.linalg
+
+    K, M = _hinged_pencil(1.5e5)
+    lam_max = scipy.linalg.eigvalsh(K, M)[-1]
+    ratio = m[0].freq_hz * 2 * np.pi / OMEGA
+    eb.assert_within(ratio, 1.0, eb.definite_pencil_eigenvalue_bound(K, M, OMEGA ** 2)
+                     / OMEGA ** 2, "1/rev, rigorous")
+    eb.assert_within(ratio, 1.0, 0.5 * eb.C_LAPACK * eb.EPS * lam_max / OMEGA ** 2 + eb.gamma(8),
+                     "1/rev")
     # the rotating string (no bending stiffness, no offset): nu^2 = n (2 n - 1), the
     # classical closed form (Legendre polynomials of odd order)
     m = hinged_blade_modes(radius=R, hinge_offset=0.0, mass_per_length=M_L,
                            flap_stiffness=1e-3, omega=OMEGA, n_modes=3, n_elements=48)
     per_rev = [md.freq_hz * 2 * np.pi / OMEGA for md in m]
+    # discretisation, not rounding: 48 Hermite elements of a string (a stated, generous
+    # allowance; the FE error of the third mode is the largest)
     np.testing.assert_allclose(per_rev, np.sqrt([1.0, 6.0, 15.0]), rtol=1e-3)
     # the reference rotor's blade: hinge flap at the rigid value, bending at 2.8 and 5.7/rev
     m = hinged_blade_modes(radius=R, hinge_offset=E, mass_per_length=M_L,
                            flap_stiffness=5e4, omega=OMEGA, n_modes=3)
     per_rev = [md.freq_hz * 2 * np.pi / OMEGA for md in m]
     nu_rigid = Blade.uniform(mass=MASS, radius=R, hinge_offset=E).flap_frequency_ratio(OMEGA)
+    # a modelling difference (FE bending near the hinge vs the rigid blade), not rounding
     assert per_rev[0] == pytest.approx(nu_rigid, rel=2e-3)
     assert 2.6 < per_rev[1] < 3.0 and 5.0 < per_rev[2] < 6.5

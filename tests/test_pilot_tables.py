@@ -2,6 +2,7 @@
 
 import math
 
+import error_bounds as eb
 import pytest
 
 from masst.errors import FileFormatError, NameLookupError, UnitError
@@ -43,15 +44,22 @@ def test_conversions():
     # each factor checked against its definition
     assert to_si(22.6, "kN/m") == (22600.0, "N/m")
     assert to_si(44.3, "kN s/m") == (44300.0, "N s/m")
-    assert to_si(350.0, "mm") == (pytest.approx(0.35, rel=1e-15), "m")
-    assert to_si(2.42, "Hz")[0] == pytest.approx(2 * math.pi * 2.42, rel=1e-15)
+    # rounding counts: 350 x 1e-3 (a rounded factor and the product) against the literal
+    # 0.35; 2 pi f (2 roundings) on each side; deg -> rad / g (3 roundings) on each side
+    mm, unit_m = to_si(350.0, "mm")
+    assert unit_m == "m"
+    eb.assert_within(mm, 0.35, eb.gamma(3) * 0.35, "mm")
+    eb.assert_within(to_si(2.42, "Hz")[0], 2 * math.pi * 2.42, 2 * eb.gamma(2) * 2 * math.pi * 2.42,
+                     "Hz")
     mu, unit = to_si(-10.95, "deg/g")
-    assert unit == "rad/(m/s^2)" and mu == pytest.approx(math.radians(-10.95) / 9.80665,
-                                                         rel=1e-15)
+    want = math.radians(-10.95) / 9.80665
+    assert unit == "rad/(m/s^2)"
+    eb.assert_within(mu, want, 2 * eb.gamma(4) * abs(want), "deg/g")
     assert G0 == 9.80665
     t = load_table("bdft_seed001_collective")
     assert t.published["NP-01/run1"]["w0"] == 2.42
-    assert t.si["NP-01/run1"]["w0"] == pytest.approx(2 * math.pi * 2.42, rel=1e-15)
+    eb.assert_within(t.si["NP-01/run1"]["w0"], 2 * math.pi * 2.42,
+                     2 * eb.gamma(2) * 2 * math.pi * 2.42, "w0")
     assert t.extra["inceptor"]["length"] == {"value": 350, "unit": "mm"}
 
 

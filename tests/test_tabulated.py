@@ -2,6 +2,7 @@
 
 import math
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -18,10 +19,20 @@ from masst.indices import TabulatedWeighting, weighting, weighting_system
 def test_tabulated_weighting_interpolates_log_log_and_phase():
     t = TabulatedWeighting([1.0, 10.0, 100.0], [0.1, 1.0, 0.5], [0.0, 90.0, 0.0], name="t")
     # nodes reproduce the table; half way in log f gives the geometric mean and mean phase
-    np.testing.assert_allclose(weighting(t, [1.0, 10.0, 100.0]), [0.1, 1j, 0.5], atol=1e-15)
+    # at the nodes: exp(log m + j phase), np.interp returning the node values: exp's
+    # argument |ln m| carries its rounding (eps |ln m|), exp and deg2rad add an ulp each, and
+    # cos(fl(pi / 2)) = 6e-17 is the rounding of pi / 2
+    m = np.array([0.1, 1.0, 0.5])
+    phase = np.radians([0.0, 90.0, 0.0])
+    eb.assert_within(weighting(t, [1.0, 10.0, 100.0]), [0.1, 1j, 0.5],
+                     eb.gamma(4) * m * (1 + np.abs(np.log(m)) + phase), "nodes")
     mid = complex(weighting(t, math.sqrt(10.0)))
-    assert abs(mid) == pytest.approx(math.sqrt(0.1), rel=1e-12)
-    assert np.angle(mid, deg=True) == pytest.approx(45.0, rel=1e-12)
+    # half way: the interpolation weight (ln sqrt 10 - 0) / ln 10 = 1/2 to a few roundings,
+    # times ln 0.1 (magnitude) or pi / 2 (phase), then exp
+    w_err = eb.gamma(8)
+    eb.assert_within(abs(mid), math.sqrt(0.1),
+                     (w_err * (1 + abs(math.log(0.1))) + eb.gamma(4)) * math.sqrt(0.1), "|mid|")
+    eb.assert_within(np.angle(mid, deg=True), 45.0, (w_err + eb.gamma(4)) * 45.0, "arg mid")
     with pytest.raises(OutOfRangeError, match="covers 1..100 Hz"):
         weighting(t, 200.0)
     with pytest.raises(ValidationError, match="band_limited=False is not available"):
@@ -34,7 +45,8 @@ def test_tabulated_from_csv(tmp_path):
     path = tmp_path / "eye.csv"
     path.write_text("# my eye curve\nfreq_hz,magnitude\n1,0.5\n10,1\n100,0.25\n")
     t = TabulatedWeighting.from_csv(path)
-    assert t.name == "eye" and abs(weighting(t, 10.0)) == pytest.approx(1.0)
+    # at a node np.interp returns ln 1 = 0 exactly, exp(0) = 1
+    assert t.name == "eye" and abs(weighting(t, 10.0)) == 1.0
     bad = tmp_path / "bad.csv"
     bad.write_text("freq_hz,magnitude\n1,x\n")
     with pytest.raises(FileFormatError, match="not a table of numbers"):
