@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import threading
 
 __all__ = ["single_blas_thread"]
@@ -24,13 +25,27 @@ _lock = threading.Lock()
 _state = {"depth": 0, "limiter": None}
 
 
+#: what the file name of a BLAS threadpoolctl can control contains (OpenBLAS, MKL, BLIS,
+#: FlexiBLAS, Arm PL)
+_BLAS_NAMES = ("blas", "mkl", "blis", "armpl")
+
+
 @functools.cache
 def _controller():
-    # scanning the loaded libraries costs ~1-4 ms; numpy's and scipy's BLAS are loaded
-    # by the time MASST-py computes anything
+    # numpy's and scipy's BLAS are loaded by the time MASST-py computes anything
     from threadpoolctl import ThreadpoolController
 
-    return ThreadpoolController()
+    class BlasController(ThreadpoolController):
+        """threadpoolctl's controller looking at BLAS libraries only: its scan resolves
+        the path of every shared object the process has mapped (about 160 once scipy and
+        h5py are loaded: 25 ms, most of a first model build's BLAS set-up), and only
+        BLAS libraries are limited here. A threadpoolctl without this hook scans all."""
+
+        def _make_controller_from_path(self, filepath):
+            if any(k in os.path.basename(filepath).lower() for k in _BLAS_NAMES):
+                super()._make_controller_from_path(filepath)
+
+    return BlasController()
 
 
 @contextlib.contextmanager

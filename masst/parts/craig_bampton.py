@@ -23,14 +23,13 @@ localization) when the component is attached by its boundary.
 
 from __future__ import annotations
 
+import sys
 import types
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-import scipy.sparse
-import scipy.sparse.linalg
 
 from ..core.structure import Structure, split_dof
 from ..errors import DimensionError, MatrixPropertyError, ValidationError, unknown_name
@@ -322,14 +321,15 @@ def craig_bampton(M, K, boundary: Sequence[str] | Sequence[int], n_modes: int, *
     >>> cb.coords, np.round(cb.freq_hz, 4)
     (('a.z', 'eta1'), array([1.5915]))
     """
-    use_sparse = (scipy.sparse.issparse(M) or scipy.sparse.issparse(K)) if sparse is None \
-        else bool(sparse)
+    use_sparse = (_issparse(M) or _issparse(K)) if sparse is None else bool(sparse)
     if use_sparse:
+        import scipy.sparse
+
         M = scipy.sparse.csc_matrix(M, dtype=float)
         K = scipy.sparse.csc_matrix(K, dtype=float)
     else:
-        M = M.toarray() if scipy.sparse.issparse(M) else np.asarray(M, dtype=float)
-        K = K.toarray() if scipy.sparse.issparse(K) else np.asarray(K, dtype=float)
+        M = M.toarray() if _issparse(M) else np.asarray(M, dtype=float)
+        K = K.toarray() if _issparse(K) else np.asarray(K, dtype=float)
     n = M.shape[0]
     if M.shape != (n, n) or K.shape != (n, n):
         raise DimensionError(f"craig_bampton: M {M.shape} and K {K.shape} must be square and "
@@ -392,7 +392,17 @@ def _dense_parts(M, K, b, i, k):
     return Psi, _fix_signs(Phi), w2
 
 
+def _issparse(X) -> bool:
+    """Whether ``X`` is a scipy.sparse matrix or array, without importing scipy.sparse
+    (60-100 ms, and a model build reads no sparse matrix): a sparse object exists only
+    once its module has been imported."""
+    sparse = sys.modules.get("scipy.sparse")
+    return sparse is not None and sparse.issparse(X)
+
+
 def _sparse_parts(M, K, b, i, k):
+    import scipy.sparse.linalg
+
     Kii = K[i][:, i].tocsc()
     Mii = M[i][:, i].tocsc()
     try:

@@ -14,19 +14,8 @@ Rotor matrices from comprehensive codes are read and written by
 :mod:`masst.io.rotor_matrices` (a file format, with the other formats).
 """
 
-from .articulated import articulated_rotor, hub_axes_transform, hub_load_system, swashplate_matrix
-from .blade import HUB_DOFS, Blade, blade_matrices, rotor_rotating_frame
-from .floquet import floquet_exponents, monodromy
-from .ground_resonance import (
-    HAMMOND_1974,
-    Coincidence,
-    GroundResonanceData,
-    GroundResonanceSweep,
-    coincidence_speeds,
-    ground_resonance_model,
-    ground_resonance_rotating,
-    stability_sweep,
-)
+# heave_coning is imported now: the function and its module share the name, and a
+# submodule import would otherwise leave the module where the function is expected.
 from .heave_coning import (
     SEED001_HOVER,
     HeaveConingData,
@@ -35,18 +24,39 @@ from .heave_coning import (
     heave_coning_system,
     rpm_to_rad_s,
 )
-from .mbc import (
-    MultibladeModel,
-    PeriodicityReport,
-    average_multiblade,
-    blade_transform,
-    mbc_inverse,
-    mbc_labels,
-    mbc_matrix,
-    multiblade_names,
-    outputs_to_multiblade,
-    to_multiblade,
-)
+
+# The other names load on first use: a model build needs the articulated rotor, not the
+# ground-resonance and Floquet modules (about 7 ms of imports).
+_NAMES = {
+    "articulated_rotor": "articulated", "hub_axes_transform": "articulated",
+    "hub_load_system": "articulated", "swashplate_matrix": "articulated",
+    "HUB_DOFS": "blade", "Blade": "blade", "blade_matrices": "blade",
+    "rotor_rotating_frame": "blade",
+    "floquet_exponents": "floquet", "monodromy": "floquet",
+    "HAMMOND_1974": "ground_resonance", "Coincidence": "ground_resonance",
+    "GroundResonanceData": "ground_resonance", "GroundResonanceSweep": "ground_resonance",
+    "coincidence_speeds": "ground_resonance", "ground_resonance_model": "ground_resonance",
+    "ground_resonance_rotating": "ground_resonance", "stability_sweep": "ground_resonance",
+    "MultibladeModel": "mbc", "PeriodicityReport": "mbc", "average_multiblade": "mbc",
+    "blade_transform": "mbc", "mbc_inverse": "mbc", "mbc_labels": "mbc",
+    "mbc_matrix": "mbc", "multiblade_names": "mbc", "outputs_to_multiblade": "mbc",
+    "to_multiblade": "mbc",
+}
+
+
+def __getattr__(name):
+    import importlib
+
+    if name not in _NAMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES))
+
 
 __all__ = [
     "mbc_labels", "multiblade_names", "mbc_matrix", "mbc_inverse", "blade_transform",

@@ -50,6 +50,7 @@ import scipy.linalg
 
 from ...errors import DimensionError, ValidationError
 from .blade import Blade, assemble_blades
+from .spline import not_a_knot_spline
 
 __all__ = ["BladeMode", "ElasticBlade", "hinged_blade_modes", "torsion_mode",
            "elastic_blade_matrices", "elastic_rotor_rotating_frame"]
@@ -122,11 +123,12 @@ class BladeMode:
         return cls(name, kind, float(freq_hz), x, w, th, float(damping), float(hinge_slope))
 
     def at(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """``w`` and ``theta`` at radii ``x`` (cubic interpolation of the samples)."""
-        from scipy.interpolate import CubicSpline
-
+        """``w`` and ``theta`` at radii ``x``: the not-a-knot cubic spline of the samples
+        (``scipy.interpolate.CubicSpline``'s values, computed without importing it:
+        :mod:`~masst.parts.rotor.spline`), linear for fewer than 4 stations."""
         if self.x.size >= 4:
-            return CubicSpline(self.x, self.w)(x), CubicSpline(self.x, self.theta)(x)
+            return (not_a_knot_spline(self.x, self.w, x),
+                    not_a_knot_spline(self.x, self.theta, x))
         return np.interp(x, self.x, self.w), np.interp(x, self.x, self.theta)
 
 
