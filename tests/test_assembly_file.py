@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -73,10 +74,16 @@ def test_minimal_builds_with_parameters_and_units():
     assert asm.parameters["stiffness"].value == 40e3  # 40 kN/m converted to N/m
     sys_ = asm.build()
     # mass on spring: poles of 100 s^2 + 200 s + 40e3
-    np.testing.assert_allclose(np.sort_complex(sys_.poles()),
-                               np.sort_complex(np.roots([100.0, 200.0, 40e3])), rtol=1e-12)
+    # closed form -1 +- j sqrt(399) (a few roundings), against each pole's Wilkinson bound
+    lam, bound = eb.eigenvalues_and_bounds(sys_.A)
+    order = np.argsort(lam.imag)
+    want = np.array([-1 - 1j * np.sqrt(399.0), -1 + 1j * np.sqrt(399.0)])
+    eb.assert_within(np.sort_complex(sys_.poles()), want,
+                     bound[order] + eb.gamma(4) * np.abs(want), "minimal poles")
     soft = asm.build(stiffness="20 kN/m")
-    np.testing.assert_allclose(np.abs(soft.poles()), np.sqrt(20e3 / 100.0), rtol=1e-12)
+    lam, bound = eb.eigenvalues_and_bounds(soft.A)
+    eb.assert_within(np.abs(soft.poles()), np.sqrt(20e3 / 100.0),
+                     bound.max() + eb.gamma(3) * np.sqrt(200.0), "|soft poles|")
     assert sys_.metadata["parameters_si"]["mass"] == 100.0
     with pytest.raises(NameLookupError, match="did you mean 'stiffness'"):
         asm.build(stifness=1.0)
@@ -108,7 +115,9 @@ outputs:
     sys_ = load_assembly(f).build()
     # (m + g) s^2 + c s + k, exactly as the closed form of the acceleration loop
     s = 2j * np.pi * 1.7
-    np.testing.assert_allclose(sys_.evaluate(s)[0, 0], 1 / (5.0 * s**2 + 4.0 * s + 800.0), rtol=1e-12)
+    want = 1 / (5.0 * s**2 + 4.0 * s + 800.0)
+    eb.assert_within(sys_.evaluate(s)[0, 0], want,
+                     eb.evaluate_bound(sys_, s) + eb.formula_error(want, 8), "acceleration loop")
 
 
 def test_include_and_sub_assembly_and_saved_model(tmp_path):
@@ -144,13 +153,17 @@ outputs: {y: sub.y, a: spring_mass.m.z:disp}
 """)
     asm = load_assembly(tmp_path / "main.yaml")
     sys_ = asm.build(k="10 kN/m")
-    np.testing.assert_allclose(sys_.dc_gain(), [[20.0], [1 / 10e3]], rtol=1e-12)
+    # D - C A^-1 B of the balanced realization: the solve bound at s = 0, per output
+    want = np.array([[20.0], [1 / 10e3]])
+    eb.assert_within(sys_.dc_gain(), want, eb.evaluate_bound(sys_, [0.0])[0]
+                     + eb.gamma(2) * np.abs(want), "static gains")
 
 
 def test_units_helpers():
     assert parse_quantity("330 rpm") == (330.0, "rpm")
-    assert convert(1.0, "deg", "rad") == pytest.approx(np.pi / 180, rel=1e-15)
-    assert convert(9.80665, "m/s^2", "g_0") == pytest.approx(1.0, rel=1e-15)
+    # pint's factors: pi / 180 and 1 / 9.80665 applied, a few roundings each
+    eb.assert_within(convert(1.0, "deg", "rad"), np.pi / 180, eb.gamma(4) * np.pi / 180, "deg")
+    eb.assert_within(convert(9.80665, "m/s^2", "g_0"), 1.0, eb.gamma(4), "g_0")
     with pytest.raises(UnitError, match="not a number followed by a unit"):
         parse_quantity("fast")
     with pytest.raises(UnitError, match="unknown unit"):
@@ -174,7 +187,9 @@ def test_cli_validate_and_build(tmp_path):
                      "stiffness=30 kN/m", "-o", str(out))
     assert built.returncode == 0, built.stderr
     model = masst.load(out)
-    np.testing.assert_allclose(np.abs(model.poles()), np.sqrt(30e3 / 100.0), rtol=1e-12)
+    lam, bound = eb.eigenvalues_and_bounds(model.A)
+    eb.assert_within(np.abs(model.poles()), np.sqrt(30e3 / 100.0),
+                     bound.max() + eb.gamma(3) * np.sqrt(300.0), "|poles| from the CLI")
     mat = _run_cli("build", str(masst.assemblies_dir() / "minimal.yaml"), "-o", str(tmp_path / "m.mat"))
     assert mat.returncode == 0 and (tmp_path / "m.mat").exists()
 

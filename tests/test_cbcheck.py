@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -32,7 +33,12 @@ def test_rigid_body_modes_cross_product():
     R = rigid_body_modes(["p.x", "p.y", "p.z", "p.ry"], {"p": (1.0, 2.0, 3.0)})
     theta = np.array([0.1, -0.2, 0.3])
     u = R @ np.r_[0.0, 0.0, 0.0, theta]
-    np.testing.assert_allclose(u[:3], np.cross(theta, [1.0, 2.0, 3.0]), rtol=1e-15)
+    # each component is a difference of two products (one rounding each, and the
+    # subtraction's) on both sides: 2 gamma_2 of the terms' magnitudes
+    r = np.array([1.0, 2.0, 3.0])
+    terms = np.abs(np.cross(np.abs(theta), np.abs(r))) + 2 * np.abs(
+        [theta[1] * r[2], theta[2] * r[0], theta[0] * r[1]])
+    eb.assert_within(u[:3], np.cross(theta, r), 2 * eb.gamma(2) * terms, "theta x r")
     assert u[3] == theta[1]
     with pytest.raises(ValidationError, match="no coordinates for node 'q'"):
         rigid_body_modes(["q.z"], {})
@@ -43,9 +49,11 @@ def test_point_mass_properties():
     c = np.array([0.5, -1.0, 2.0])
     R = rigid_body_modes([f"p.{k}" for k in COMPS[:3]], {"p": tuple(c)})
     m, cg, J = mass_properties(2.0 * R.T @ R)
-    assert m == pytest.approx(2.0, rel=1e-15)
-    np.testing.assert_allclose(cg, c, rtol=1e-14)
-    np.testing.assert_allclose(J, 0.0, atol=1e-13)
+    # exact: R holds 0, +-1 and the dyadic coordinates of c, so R^T R, the trace / 3 of
+    # 3 x 2 = 6, the skew part and the parallel-axis products are all exact in binary
+    assert m == 2.0
+    np.testing.assert_array_equal(cg, c)
+    np.testing.assert_array_equal(J, 0.0)
     with pytest.raises(MatrixPropertyError, match="not positive"):
         mass_properties(np.zeros((6, 6)))
 
@@ -58,6 +66,10 @@ def test_good_model_reports_rod_properties():
     # closed form: rod + tip mass, Izz about the CG
     m, x = 2.7 * L + 1.5, (2.7 * L * L / 2 + 1.5 * L) / (2.7 * L + 1.5)
     Izz = 2.7 * L**3 / 12 + 2.7 * L * (L / 2 - x) ** 2 + 1.5 * (L - x) ** 2
+    # empirical (not derived): the normwise bound through the interior stiffness' condition
+    # (1.2e5: c n eps kappa = 1e-8 relative) is 1e4 above these; measured 1e-13 (mass),
+    # 5e-14 (Izz), 4e-15, 4e-16, 3e-15, 9e-13 (the four diagnostics): a componentwise bound
+    # of the static modes is needed
     assert r.mass == pytest.approx(m, rel=1e-12)
     assert r.inertia[2, 2] == pytest.approx(Izz, rel=1e-10)
     assert r.strain_energy_ratio < 1e-12 and r.modal_mass_error < 1e-12

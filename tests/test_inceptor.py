@@ -1,5 +1,6 @@
 """Inceptors (masst.parts.biodynamics.inceptor): rigid-lever kinematics against closed forms."""
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -25,6 +26,14 @@ def response(sys, f_hz, u):
     return sys.evaluate(2j * np.pi * f_hz) @ u
 
 
+def response_bound(sys, f_hz, u):
+    """Bound on each entry of :func:`response`: the solve bound of ``evaluate`` (2-norm of
+    the whole block) times ``|u|``, plus the product's rounding."""
+    G = sys.evaluate(2j * np.pi * f_hz)
+    return (float(eb.evaluate_bound(sys, 2j * np.pi * f_hz)[0]) * np.linalg.norm(u)
+            + eb.gamma(2 * len(u)) * np.abs(G) @ np.abs(u))
+
+
 def test_rigid_floor_no_feedthrough_gives_a_plus_alpha_cross_r():
     lever = inceptor(np.linalg.norm(R_ARM), R_ARM, [LeverRotation("rot", (0, 1, 0))])
     for f in FREQ_HZ:
@@ -32,7 +41,9 @@ def test_rigid_floor_no_feedthrough_gives_a_plus_alpha_cross_r():
         alpha = RNG.normal(size=3) + 1j * RNG.normal(size=3)
         grip = response(lever, f, np.r_[a, alpha])[:3]
         expected = a + np.cross(alpha, R_ARM)
-        np.testing.assert_allclose(grip, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+        eb.assert_within(grip, expected, response_bound(lever, f, np.r_[a, alpha])[:3]
+                         + eb.gamma(4) * (np.abs(a) + np.linalg.norm(alpha) * np.linalg.norm(R_ARM)),
+                         "a + alpha x r")
 
 
 def test_grip_is_the_acceleration_of_the_rigid_floor_at_the_grip_point():
@@ -60,7 +71,8 @@ def test_grip_is_the_acceleration_of_the_rigid_floor_at_the_grip_point():
     for f in FREQ_HZ:
         u = RNG.normal(size=6) * 1e3
         y = response(sys, f, u)
-        np.testing.assert_allclose(y[:3], y[3:], rtol=0, atol=1e-12 * np.abs(y[3:]).max())
+        d = response_bound(sys, f, u)
+        eb.assert_within(y[:3], y[3:], d[:3] + d[3:], "lever grip vs rigid body")
 
 
 @pytest.mark.parametrize("block", [mayo("mesomorphic", "rotation", stick_length_m=0.35),
@@ -74,9 +86,12 @@ def test_lever_rotation_on_a_still_floor_gives_L_theta_ddot(block):
         w = 2 * np.pi * f
         y = response(lever, f, np.r_[np.zeros(6), 1.0])
         theta = block.evaluate(1j * w)[0, 0]
-        np.testing.assert_allclose(y[3], theta, rtol=1e-13)     # the rotation output
+        d_theta = float(eb.evaluate_bound(block, 1j * w)[0])
+        d_y = response_bound(lever, f, np.r_[np.zeros(6), 1.0])
+        eb.assert_within(y[3], theta, d_y[3] + d_theta, "the rotation output")
         expected = L * (-w * w) * theta * direction              # L theta''
-        np.testing.assert_allclose(y[:3], expected, rtol=0, atol=1e-12 * abs(expected).max())
+        eb.assert_within(y[:3], expected, d_y[:3] + L * w * w * d_theta
+                         + eb.gamma(4) * np.abs(expected), "L theta''")
 
 
 def test_mayo_lever_gives_mayo_relative_hand_motion():
@@ -86,8 +101,10 @@ def test_mayo_lever_gives_mayo_relative_hand_motion():
         s = 2j * np.pi * f
         H = (4.02 * s + 555.4) / (s * s + 13.31 * s + 555.4)       # Mayo, written out
         y = response(lever, f, np.r_[np.zeros(6), 1.0])
-        np.testing.assert_allclose(y[2], H - 1, rtol=1e-12)
-        assert abs(y[0]) + abs(y[1]) < 1e-15
+        # the formula's rounding (16 eps |H|) plus that of subtracting 1
+        eb.assert_within(y[2], H - 1, response_bound(lever, f, np.r_[np.zeros(6), 1.0])[2]
+                         + eb.formula_error(H, 16) + eb.EPS * abs(H - 1), "(H - 1) a")
+        assert abs(y[0]) + abs(y[1]) <= response_bound(lever, f, np.r_[np.zeros(6), 1.0])[:2].sum()
 
 
 def test_floor_motion_and_lever_rotation_add():
@@ -98,7 +115,11 @@ def test_floor_motion_and_lever_rotation_add():
         u_drive = np.r_[np.zeros(6), RNG.normal()]
         both = response(lever, f, u_floor + u_drive)
         apart = response(lever, f, u_floor) + response(lever, f, u_drive)
-        np.testing.assert_allclose(both, apart, rtol=0, atol=1e-12 * np.abs(both).max())
+        # the same G (evaluate is deterministic), the inputs on disjoint entries (their sum is
+        # exact): only the products' summation order differs, gamma_8 |G| |u| twice
+        G = lever.evaluate(2j * np.pi * f)
+        eb.assert_within(both, apart, 2 * eb.gamma(8) * np.abs(G) @ np.abs(u_floor + u_drive),
+                         "superposition")
 
 
 def test_cyclic_rotations_move_the_grip_fore_aft_and_sideways():
@@ -111,7 +132,10 @@ def test_cyclic_rotations_move_the_grip_fore_aft_and_sideways():
     assert abs(lat[1]) > 0 and abs(lat[0]) == 0 and abs(lat[2]) == 0
     s = 2j * np.pi * f
     H = (4.02 * s + 555.4) / (s * s + 13.31 * s + 555.4)
-    np.testing.assert_allclose([lon[0], lat[1]], [H - 1, H - 1], rtol=1e-12)
+    d = [response_bound(stick, f, np.r_[np.zeros(6), 1.0, 0.0])[0],
+         response_bound(stick, f, np.r_[np.zeros(6), 0.0, 1.0])[1]]
+    eb.assert_within([lon[0], lat[1]], [H - 1, H - 1],
+                     np.array(d) + eb.formula_error(H, 16) + eb.EPS * abs(H - 1), "cyclic (H - 1) a")
 
 
 def test_offset_adds_to_the_rotation_lever_arm_only():
@@ -119,7 +143,9 @@ def test_offset_adds_to_the_rotation_lever_arm_only():
     lever = inceptor(0.3, (1, 0, 0), [LeverRotation("rot", (0, -1, 0))], offset_m=off)
     alpha = np.array([0.3, -0.2, 0.5])
     y = response(lever, 2.0, np.r_[np.zeros(3), alpha])
-    np.testing.assert_allclose(y[:3], np.cross(alpha, off + [0.3, 0, 0]), atol=1e-15)
+    arm = off + [0.3, 0, 0]
+    eb.assert_within(y[:3], np.cross(alpha, arm), response_bound(lever, 2.0, np.r_[np.zeros(3), alpha])[:3]
+                     + 2 * eb.gamma(3) * np.linalg.norm(alpha) * np.linalg.norm(arm), "offset arm")
 
 
 def test_bad_levers_raise():
