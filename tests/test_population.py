@@ -206,3 +206,70 @@ def test_report_loop_figures_with_and_without_kept_loops(plant):
                                                                ["Root", "locus"]]
         assert all(png[:8] == b"\x89PNG\r\n\x1a\n" for png, _ in figs)
     assert not pickle.loads(pickle.dumps(st)).has_loops
+
+
+def _counting_eigvals(monkeypatch):
+    """Count the closed-loop eigenvalue problems of the critical-gain checks."""
+    import sys
+
+    gs = sys.modules["masst.stability.gain_study"]   # the package exports a function so named
+    calls = []
+    real = gs.closed_loop_eigvals
+
+    def counted(mp, k=1.0, owner="loop"):
+        calls.append(float(k))
+        return real(mp, k, owner)
+
+    monkeypatch.setattr(gs, "closed_loop_eigvals", counted)
+    return calls
+
+
+def test_a_table_gear_ratio_beyond_every_candidate_stands_for_that_end(plant, monkeypatch):
+    """Between two candidate gains (gain margins) no closed-loop pole meets the imaginary
+    axis, so a table gear ratio below the first candidate (above the last) tells the
+    stability at the low (high) end of the range: the same critical gear ratio and
+    boundaries as the eigenvalues at the ends give, one eigenvalue problem fewer, the
+    checks at G_crit (1 -/+ 1e-6) kept."""
+    calls = _counting_eigvals(monkeypatch)
+    pilot = lag_pilot(0.1)   # critical gear ratio 8 (closed form)
+    below = population_study(plant, {"a": pilot}, [0.5, 2.0], library=False)
+    at_below = list(calls)
+    calls.clear()
+    above = population_study(plant, {"a": pilot}, [9.0, 20.0], library=False)
+    at_above = list(calls)
+    calls.clear()
+    direct = critical_gains(pilot_vehicle_loop(plant, pilot, 1.0).loop, (1e-3, 1e3))
+    assert len(at_below) == len(at_above) == len(calls) - 1
+    # the end's eigenvalues only where no table gear ratio stands for it
+    assert {1e-3, 1e3} <= set(calls)
+    assert 1e-3 not in at_below and 1e3 in at_below
+    assert 1e-3 in at_above and 1e3 not in at_above
+    k = direct.boundaries[0].gain
+    for ks in (at_below, at_above):   # the checks beside the critical gear ratio stay
+        assert k * (1 - 1e-6) in ks and k * (1 + 1e-6) in ks
+    for st in (below, above):
+        c = st.critical[0].gains
+        assert c.critical_gain == direct.critical_gain
+        assert c.stable_at_low_end and direct.stable_at_low_end
+        assert [(b.gain, b.becomes, b.pole) for b in c.boundaries] == \
+            [(b.gain, b.becomes, b.pole) for b in direct.boundaries]
+    assert all(r.margins.stable for r in below.rows)
+    assert not any(r.margins.stable for r in above.rows)
+
+
+def test_pilots_on_threads_give_the_serial_study_bit_for_bit(plant, monkeypatch):
+    """Pilots studied on two threads (serial numba kernels, LAPACK without the GIL) give
+    the numbers of the serial loop exactly, in pilot order."""
+    import masst.stability.population as population
+
+    pilots = {f"p{i}": lag_pilot(0.05 * (i + 1)) for i in range(4)}
+    monkeypatch.setattr(population, "_MAX_THREADS", 1)
+    serial = population_study(plant, pilots, [0.5, 2.0], library=False)
+    monkeypatch.setattr(population, "_MAX_THREADS", 2)
+    threaded = population_study(plant, pilots, [0.5, 2.0], library=False)
+    assert threaded.pilots == tuple(pilots)
+    assert repr(threaded.records()) == repr(serial.records())
+    for a, b in zip(threaded.rows, serial.rows, strict=True):
+        assert a.margins.crossings == b.margins.crossings
+        assert np.array_equal(a.margins.closed_loop_poles, b.margins.closed_loop_poles)
+    assert [c.gains for c in threaded.critical] == [c.gains for c in serial.critical]

@@ -90,6 +90,14 @@ class Analysis:
         """Report section of ``result``."""
         return self.module.html(result, asm)
 
+    def prefetch(self, result) -> None:
+        """Start computing what :meth:`html` will need of ``result`` in the background
+        (the analyses with a ``prefetch(result)``), so that it overlaps the other
+        sections' drawing."""
+        fn = getattr(self.module, "prefetch", None)
+        if fn is not None:
+            fn(result)
+
 
 #: The analyses of the report, in the order of its page.
 ANALYSES: tuple[Analysis, ...] = (

@@ -8,6 +8,8 @@ Each loop closes the assembled model from its ``control`` input to its
 from __future__ import annotations
 
 import functools
+import os
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -20,7 +22,7 @@ if TYPE_CHECKING:
     from ..stability import PopulationStudy
 
 __all__ = ["LoopSpec", "LoopAssessment", "run_stability", "stability_of_model", "loop_blocks",
-           "stability_table",
+           "stability_table", "prefetch",
            "run", "lines", "write_csv", "write_h5", "html", "records"]
 
 
@@ -195,6 +197,39 @@ def html(rows, asm) -> str:
     return "\n".join(parts)
 
 
+#: loop -> future of its :func:`_figure_data`, started by :func:`prefetch`
+_PREFETCHED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def prefetch(rows) -> None:
+    """Start computing the loop figures' data (:func:`loop_figures`: the root locus, about
+    220 eigenvalue problems, which release the GIL) on a background thread, so that it
+    runs while the report draws its other figures; :func:`loop_figures` collects it."""
+    todo = [r for r in rows if r.plant is not None and r.pilots and r not in _PREFETCHED]
+    if not todo or (os.cpu_count() or 1) < 2:
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = ThreadPoolExecutor(1, thread_name_prefix="masst-loop-figures")
+    for r in todo:
+        _PREFETCHED[r] = pool.submit(_figure_data, r)
+    pool.shutdown(wait=False)
+
+
+def _figure_data(r: LoopAssessment):
+    """What :func:`loop_figures` plots of ``r``: ``(g0, first, crit, marks, curves, locus)``."""
+    from ..core.blas import single_blas_thread
+
+    gears = list(r.study.gear_ratios)
+    g0 = gears[0]
+    first = next(iter(r.pilots))
+    crit = r.study.critical[0].critical_gear_ratio
+    marks = gears + ([crit] if np.isfinite(crit) else [])
+    with single_blas_thread():   # ~100-state eigenproblems: BLAS threads only contend
+        curves, locus = _loop_curves(r, g0, first, 1.5 * max(marks), marks)
+    return g0, first, crit, marks, curves, locus
+
+
 def _loop_curves(r: LoopAssessment, g0: float, first: str, gain_max: float, marks):
     """The Nyquist curves of the pilots' loops at ``g0`` and the root locus of ``first``'s:
     from the study's kept loops, or (a study computed in another process, e.g. a batch
@@ -219,7 +254,6 @@ def loop_figures(rows) -> list[tuple[bytes, str]]:
     The curves are those the margins were computed from (the study's refined grids) and
     the root locus starts from the study's minimal loop: nothing is decomposed again.
     """
-    from ..core.blas import single_blas_thread
     from ..report import plots
     from ..stability.plots import plot_nyquist_curves, plot_root_locus
 
@@ -227,13 +261,9 @@ def loop_figures(rows) -> list[tuple[bytes, str]]:
     for r in rows:
         if r.plant is None or not r.pilots:
             continue
-        gears = list(r.study.gear_ratios)
-        g0 = gears[0]
-        first = next(iter(r.pilots))
-        crit = r.study.critical[0].critical_gear_ratio
-        marks = gears + ([crit] if np.isfinite(crit) else [])
-        with single_blas_thread():   # ~100-state eigenproblems: BLAS threads only contend
-            curves, locus = _loop_curves(r, g0, first, 1.5 * max(marks), marks)
+        future = _PREFETCHED.pop(r, None)
+        g0, first, crit, marks, curves, locus = (future.result() if future is not None
+                                                 else _figure_data(r))
         fig, ax = plots.figure(7.0, 4.8)
         plot_nyquist_curves({n.split("/", 1)[-1]: v for n, v in curves.items()}, ax)
         ax.set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",

@@ -125,6 +125,8 @@ def write_report(results, out_dir: Path, progress: bool = False, force: bool = F
     if results.parameters:
         parts.append("<p class='meta'>Parameters set: " + escape(
             ", ".join(f"{k}={v}" for k, v in results.parameters.items())) + "</p>")
+    for a, result in items:   # e.g. the root locus, computed while the GVI figures draw
+        a.prefetch(result)
     for a, result in items:
         bar.set_postfix_str(a.name)
         parts.append(a.html(result, asm))

@@ -134,7 +134,9 @@ class HessenbergEvaluator:
         args = (self._Hc, self._Cc, self._Bc, self._Dc, np.ascontiguousarray(s.real),
                 np.ascontiguousarray(s.imag))
         with np.errstate(all="ignore"):
-            if s.size >= _THREADED_POINTS:
+            # the threaded kernel only where this thread may run numba on several threads
+            # (a worker thread of a population study runs it serially)
+            if s.size >= _THREADED_POINTS and _numba_threads() > 1:
                 kernels.hessenberg_sweep(*args, 8, out, pivmin)
             else:
                 kernels.hessenberg_points(*args, out, pivmin)
@@ -186,6 +188,12 @@ class HessenbergEvaluator:
                 acc = R[k] - np.einsum("js,jms->ms", M[k, k + 1:], X[k + 1:])
                 X[k] = acc / M[k, k]
         return X
+
+
+def _numba_threads() -> int:
+    import numba
+
+    return numba.get_num_threads()
 
 
 @functools.cache

@@ -189,12 +189,17 @@ def critical_gains(loop: System, gain_range: tuple[float, float] = (1e-3, 1e3), 
 
 
 def _critical_of(lp: _Loop, phase_crossings, lo: float, hi: float,
-                 n_scan: int = 120) -> CriticalGains:
-    """:func:`critical_gains` of a prepared loop, given its phase crossings at unit gain."""
+                 n_scan: int = 120, known: Mapping[float, float] | None = None) -> CriticalGains:
+    """:func:`critical_gains` of a prepared loop, given its phase crossings at unit gain.
+
+    ``known``: spectral abscissae already computed at some gains (a population study's
+    table gear ratios, :func:`masst.stability.margins._margins_and_abscissa`), used
+    where they stand for an end of the range (:func:`_critical_from_crossings`).
+    """
     mp = lp.mp
     kcs = [c.gain_margin for c in phase_crossings if np.isfinite(c.gain_margin)]
     rhp = tuple(complex(p) for p in lp.poles if p.real > 0)
-    fast = _critical_from_crossings(mp, kcs, lo, hi)
+    fast = _critical_from_crossings(mp, kcs, lo, hi, known)
     if fast is not None:
         return dataclasses.replace(fast, open_loop_unstable_poles=rhp)
     alpha = _abscissa_fn(mp)
@@ -228,14 +233,18 @@ def _critical_of(lp: _Loop, phase_crossings, lo: float, hi: float,
 _CHECK = 1e-6
 
 
-def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float,
-                             hi: float) -> CriticalGains | None:
+def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float, hi: float,
+                             known: Mapping[float, float] | None = None) -> CriticalGains | None:
     """Stability changes at the phase-crossing gains, checked on the eigenvalues.
 
     Between two candidate gains no closed-loop pole meets the imaginary axis,
     so stability can only change at a candidate; each is checked at
     ``k (1 -/+ 1e-6)``. None when the account does not close (see
     :func:`critical_gains`): the caller then root-finds.
+
+    The stability at the ends of the range is that of any gain between the end and the
+    nearest candidate (the checks beside it included): a gain of ``known`` (gain ->
+    spectral abscissa) that lies there stands for the end, and saves its eigenvalues.
     """
     alpha = _abscissa_fn(mp)
     d = mp.D[0, 0]
@@ -249,10 +258,16 @@ def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float,
         return None
     if cands.size > 1 and np.any(np.diff(cands) <= 10 * _CHECK * cands[1:]):
         return None
+    low_top = cands[0] * (1 - _CHECK) if cands.size else hi
+    high_bottom = cands[-1] * (1 + _CHECK) if cands.size else k0
+    known = {float(k): float(a) for k, a in (known or {}).items()
+             if np.isfinite(k) and (1 + k * d) != 0}
+    at_low = [a for k, a in known.items() if k0 < k < low_top]
+    at_high = [a for k, a in known.items() if high_bottom < k < hi]
     try:
-        a_lo = alpha(k0)
+        a_lo = at_low[0] if at_low else alpha(k0)
         checks = [(alpha(k * (1 - _CHECK)), alpha(k * (1 + _CHECK))) for k in cands]
-        a_hi = alpha(hi)
+        a_hi = at_high[-1] if at_high else alpha(hi)
     except AlgebraicLoopError:
         return None
     if 0.0 in (a_lo, a_hi) or any(0.0 in c for c in checks):

@@ -546,6 +546,13 @@ def margins(loop: System, freq_hz=None, *, rtol: float = 1e-9) -> Margins:
 
 def _margins_of(lp: _Loop, freq_hz=None) -> Margins:
     """:func:`margins` of a prepared loop (its decompositions and grids shared across gains)."""
+    return _margins_and_abscissa(lp, freq_hz)[0]
+
+
+def _margins_and_abscissa(lp: _Loop, freq_hz=None) -> tuple[Margins, float]:
+    """:func:`_margins_of` and the spectral abscissa of the closed loop's moving poles
+    (fixed modes and poles at the origin to rounding left out; ``-inf`` when none), what
+    :func:`masst.stability.gain_study._critical_of` tests the stability of a gain by."""
     loop, rtol = lp.system, lp.rtol
     cl_min = closed_loop_eigvals(lp.mp, 1.0, owner=f"loop {loop.name!r}")
 
@@ -600,6 +607,7 @@ def _margins_of(lp: _Loop, freq_hz=None) -> Margins:
         arr.setflags(write=False)
     damping = damping_ratio(poles)
     damping.setflags(write=False)
+    abscissa = float(np.max(moving.real)) if moving.size else -np.inf
     return Margins(
         gain_margin_db=float(gm_db), gain_margin=float(gm), phase_crossover_hz=float(f_pc),
         phase_margin_deg=float(pm), gain_crossover_hz=float(f_gc), delay_margin_s=float(dm),
@@ -607,7 +615,7 @@ def _margins_of(lp: _Loop, freq_hz=None) -> Margins:
         closed_loop_poles=poles, closed_loop_damping=damping, fixed_modes=fixed,
         open_loop_rhp_poles=n_rhp, encirclements=encirclements, stable=stable,
         freq_range_hz=(float(grid[0] / (2 * np.pi)), float(grid[-1] / (2 * np.pi))),
-        n_points=int(grid.size))
+        n_points=int(grid.size)), abscissa
 
 
 def _encirclements(lp: _Loop, phases: list[Crossing], sm: float) -> int | None:

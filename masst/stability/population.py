@@ -13,6 +13,7 @@ gear ratio
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -22,7 +23,7 @@ from ..core.system import System
 from ..errors import ValidationError
 from .gain_study import CriticalGains, RootLocus, _critical_of, _root_locus
 from .loops import collective_percent_to_rad, loop_only
-from .margins import Margins, _Loop, _margins_of, _nyquist_of, _siso, phase_crossings
+from .margins import Margins, _Loop, _margins_and_abscissa, _nyquist_of, _siso, phase_crossings
 
 __all__ = ["PopulationRow", "PilotCritical", "PopulationStudy", "population_study"]
 
@@ -266,15 +267,61 @@ def population_study(plant: System, pilots: Mapping[str, System] | None = None,
         plant = plant.replace(metadata={})
     from ..core.blas import single_blas_thread
 
+    def study(item):
+        nm, block = item
+        unit = loop_only(plant, block, 1.0, control=control, acceleration=acceleration)
+        return _pilot_study(nm, _Loop(_siso(unit, "population_study"), 1e-9), gs, lo, hi)
+
     rows, crits, loops = [], [], {}
     with single_blas_thread():   # matrices of ~100 states: BLAS threads only contend
-        for nm, block in chosen.items():
-            unit = loop_only(plant, block, 1.0, control=control, acceleration=acceleration)
-            lp = loops[nm] = _Loop(_siso(unit, "population_study"), 1e-9)
-            for g in gs:   # L is linear in G: the loop at G is the unit-gear loop times G
-                rows.append(PopulationRow(nm, g, _margins_of(lp.scaled(g))))
-            cg = _critical_of(lp, phase_crossings(lp), lo, hi)
-            first = next((b for b in cg.boundaries if b.gain == cg.critical_gain), None)
-            crits.append(PilotCritical(nm, cg.critical_gain,
-                                       first.freq_hz if first else float("nan"), cg))
+        for nm, (lp, pilot_rows, crit) in zip(chosen, _map_pilots(study, chosen.items()),
+                                             strict=True):
+            loops[nm] = lp
+            rows.extend(pilot_rows)
+            crits.append(crit)
     return PopulationStudy(gs, tuple(rows), tuple(crits), tuple(skipped), loops)
+
+
+def _pilot_study(nm: str, lp: _Loop, gs: tuple[float, ...], lo: float,
+                 hi: float) -> tuple[_Loop, list[PopulationRow], PilotCritical]:
+    """One pilot's rows (margins at each gear ratio) and critical gear ratio."""
+    rows, abscissae = [], {}   # gear ratio -> spectral abscissa, where from lp's minimal part
+    for g in gs:   # L is linear in G: the loop at G is the unit-gear loop times G
+        lg = lp.scaled(g)
+        m, a = _margins_and_abscissa(lg)
+        if lg.base is lp:
+            abscissae[g] = a
+        rows.append(PopulationRow(nm, g, m))
+    cg = _critical_of(lp, phase_crossings(lp), lo, hi, known=abscissae)
+    first = next((b for b in cg.boundaries if b.gain == cg.critical_gain), None)
+    return lp, rows, PilotCritical(nm, cg.critical_gain,
+                                   first.freq_hz if first else float("nan"), cg)
+
+
+def _map_pilots(fn, items):
+    """``map(fn, items)``, on as many threads as the calling thread may run numba kernels
+    on (at most the processors; one where a caller, e.g. a batch worker, asked for one).
+
+    Each worker runs its numba kernels serially (their ``_serial`` twins, the same
+    arithmetic, without the GIL) and LAPACK releases the GIL, so the pilots' eigenvalue
+    problems and sweeps run side by side; the results are those of the serial loop bit
+    for bit.
+    """
+    items = list(items)
+    import numba
+
+    workers = min(len(items), numba.get_num_threads(), os.cpu_count() or 1, _MAX_THREADS)
+    if workers < 2:
+        return [fn(it) for it in items]
+    from concurrent.futures import ThreadPoolExecutor
+
+    def serial(it):
+        numba.set_num_threads(1)   # per thread: the kernels' serial twins
+        return fn(it)
+
+    with ThreadPoolExecutor(workers, thread_name_prefix="masst-pilot") as pool:
+        return list(pool.map(serial, items))
+
+
+#: threads of :func:`_map_pilots` at most (set to 1 for the serial loop)
+_MAX_THREADS = 2
