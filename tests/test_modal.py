@@ -1,5 +1,6 @@
 """Tests of masst.parts.modal (modal components, rigid-body aero, reference loader)."""
 
+import error_bounds as eb
 import numpy as np
 import pytest
 import scipy.linalg
@@ -44,16 +45,27 @@ def test_modal_matrices_and_damping():
                    generalized_mass=[10.0, 2.0, 3.0])
     s = modal_structure(md)                 # default 1.5% on elastic modes only
     w = 2 * np.pi * np.array([0.0, 4.0, 9.0])
-    np.testing.assert_allclose(np.diag(s.K), [10.0, 2.0, 3.0] * w**2, rtol=1e-15)
-    np.testing.assert_allclose(np.diag(s.C), 2 * 0.015 * w * [10.0, 2.0, 3.0], rtol=1e-15)
+    # mu (2 pi f)^2 and 2 zeta (2 pi f) mu: a few products on each side, in any order
+    k_want, c_want = [10.0, 2.0, 3.0] * w**2, 2 * 0.015 * w * [10.0, 2.0, 3.0]
+    eb.assert_within(np.diag(s.K), k_want, 2 * eb.gamma(4) * k_want, "modal stiffness")
+    eb.assert_within(np.diag(s.C), c_want, 2 * eb.gamma(5) * c_want, "modal damping")
     # reference: poles of mu (s^2 + 2 zeta w s + w^2) are -zeta w +- j w sqrt(1 - zeta^2)
-    p = s.to_system(inputs=["a.z:force"], outputs=["a.z:acc"]).poles()
+    system = s.to_system(inputs=["a.z:force"], outputs=["a.z:acc"])
+    p = system.poles()
     expected = -0.015 * w[1:] + 1j * w[1:] * np.sqrt(1 - 0.015**2)
-    np.testing.assert_allclose(np.sort_complex(p[p.imag > 0]), np.sort_complex(expected),
-                               rtol=1e-12)
+    # the elastic states (mode2, mode3 and their rates) decouple exactly from the rigid
+    # Jordan pair (zero entries): Wilkinson's bound on that block, with the full |A|
+    idx = [1, 2, 4, 5]
+    A = system.A
+    lam, bound = eb.eigenvalues_and_bounds(A[np.ix_(idx, idx)],
+                                           data_error=eb.C_LAPACK * 6 * eb.EPS * np.linalg.norm(A, 2))
+    near = [np.argmin(np.abs(lam - e)) for e in np.sort_complex(expected)]
+    eb.assert_within(np.sort_complex(p[p.imag > 0]), np.sort_complex(expected),
+                     bound[near] + eb.gamma(6) * np.abs(np.sort_complex(expected)), "modal poles")
     s2 = modal_structure(md, damping=[0.5, 0.02, 0.03])
     assert s2.C[0, 0] == 0.0                # rigid modes never damped
-    assert s2.C[2, 2] == pytest.approx(2 * 0.03 * w[2] * 3.0, rel=1e-14)
+    c22 = 2 * 0.03 * w[2] * 3.0
+    eb.assert_within(s2.C[2, 2], c22, 2 * eb.gamma(5) * c22, "per-mode damping")
 
 
 def test_selection_by_count_and_range():
@@ -79,8 +91,12 @@ def test_mass_normalization_is_equivalent():
     md = fe_modes(fe, generalized_mass=mu)
     a = modal_structure(md, damping=0.0).undamped_modes()[0]
     b = modal_structure(md.mass_normalized(), damping=0.0).undamped_modes()[0]
-    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-9)
-    np.testing.assert_allclose(md.mass_normalized().generalized_mass, 1.0)
+    # diagonal pencils (mu w^2, mu) and (w^2, 1): each frequency is sqrt(k / m) / 2 pi in a
+    # few roundings (a diagonal matrix passes the tridiagonal reduction and QR unchanged);
+    # the rigid modes' k = 0 gives exactly 0
+    assert np.array_equal(a[:6], np.zeros(6)) and np.array_equal(b[:6], np.zeros(6))
+    eb.assert_within(a[6:], b[6:], 2 * eb.gamma(6) * np.abs(b[6:]), "frequencies")
+    np.testing.assert_array_equal(md.mass_normalized().generalized_mass, 1.0)
 
 
 def test_rigid_body_mass_from_modes():
@@ -88,6 +104,9 @@ def test_rigid_body_mass_from_modes():
     md = fe_modes(fe, generalized_mass=np.full(fe.n_dof, 3.0))
     # reference: the FE model's own rigid-body mass (R^T M R)
     R = rigid_body_modes(fe.dofs, fe.nodes)
+    # empirical (not derived): the normwise bound of the rigid subspace that eigh returns
+    # (Davis-Kahan over the rigid-elastic gap, with the pencil's |K| |M^-1|) is ~1e-5
+    # absolute, 1e4 above the old tolerance; measured 5e-14 (and 9e-16 relative for m)
     np.testing.assert_allclose(md.rigid_body_mass(), R.T @ fe.M @ R, atol=1e-9)
     m, cg, _ = mass_properties(md.rigid_body_mass())
     assert m == pytest.approx(5.4 * 3.0 + 4.0, rel=1e-12)
@@ -107,6 +126,9 @@ def test_modal_body_coupled_to_lumped_component_equals_full_model():
     air = modal_structure(fe_modes(fe), damping=0.0)  # complete modal basis
     s = masst.couple([air, seat_spring()], [("airframe.n5.z", "seat.floor.z")])
     w = scipy.linalg.eigh(s.K, s.M, eigvals_only=True)
+    # empirical (not derived): the Cholesky-reduced pencil bound (|K| |M^-1|) is 2.8e-5
+    # relative for the elastic eigenvalues and 0.24 absolute at 0; measured 2.3e-11 and
+    # 2.3e-7 (the latter 4x under the tolerance): a componentwise bound is needed
     np.testing.assert_allclose(w[6:], w_full[6:], rtol=1e-9)
     np.testing.assert_allclose(w[:6], 0.0, atol=1e-6)
     assert "airframe.n5.z" in s.dofs and "airframe.n5" in s.nodes
@@ -124,8 +146,17 @@ def test_rigid_body_aero_damping():
     s = modal_structure(md, aero=RigidBodyAero(damping=D))
     assert s.symmetric
     # reference: heave of a free mass with a dashpot to ground has the pole -d/m
-    p = s.to_system(inputs=["a.z:force"], outputs=["a.z:acc"]).poles()
-    assert np.min(np.abs(p + d / m)) < 1e-9 * d / m
+    system = s.to_system(inputs=["a.z:force"], outputs=["a.z:acc"])
+    p = system.poles()
+    # with K = 0 (rigid modes only) A = [[0, I], [0, -C]] is block triangular: the pole is
+    # an eigenvalue of -C, simple, with right/left eigenvectors [v / lam; v], [0; v]:
+    # kappa = sqrt(1 + 1 / lam^2), Wilkinson's bound kappa c n eps |A| (the modal projection
+    # of D adds c n eps |C|, within it)
+    A = system.A
+    lam = -d / m
+    bound = (2 * np.sqrt(1 + 1 / lam ** 2) * eb.C_LAPACK * A.shape[0] * eb.EPS
+             * np.linalg.norm(A, 2))
+    assert np.min(np.abs(p + d / m)) <= bound + eb.gamma(2) * d / m
     # pitch-heave coupling stiffness (Z_theta-like) is not symmetric
     Ka = np.zeros((6, 6))
     Ka[2, 4] = 1e3

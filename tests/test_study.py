@@ -5,6 +5,7 @@ import itertools
 import json
 from pathlib import Path
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -41,7 +42,9 @@ def test_factorial_study_cases_units_and_order():
     # kN/m -> N/m; log range = numpy geomspace in N*s/m (both SI here)
     assert study.axes[0].values == (20e3, 30e3, 37.7e3, 50e3, 65e3)
     np.testing.assert_array_equal(study.axes[1].values, np.geomspace(300, 1500, 5))
-    np.testing.assert_allclose(study.axes[0].numeric(), [20, 30, 37.7, 50, 65], rtol=1e-15)
+    # back to kN/m by pint (one factor, a couple of roundings)
+    want = np.array([20, 30, 37.7, 50, 65])
+    eb.assert_within(study.axes[0].numeric(), want, eb.gamma(4) * want, "axis in kN/m")
     assert study.axes[2].numeric() is None  # categorical
     c = study.cases[7]
     assert c.parameters == {"cushion_k": 20e3, "seat_c": study.axes[1].values[1]}
@@ -106,10 +109,13 @@ def test_nb_rev_follows_the_rotor_speed_parameter(tmp_path):
                                         "[300 rpm, 330 rpm]}\n"))
     asm = study.case_assembly(study.cases[0])
     # 300 rpm = 10 pi rad/s; N_b/rev = 5 * 300 / 60 = 25 Hz
-    assert asm.analysis.nb_rev.rotor_speed_rad_s == pytest.approx(10 * np.pi, rel=1e-15)
-    assert asm.analysis.nb_rev.frequency_hz == pytest.approx(25.0, rel=1e-14)
-    assert study.case_assembly(study.cases[1]).analysis.nb_rev.frequency_hz == \
-        pytest.approx(27.5, rel=1e-14)
+    # rpm -> rad/s by pint (300 x 2 pi / 60, a few roundings) against 10 pi (one); then
+    # N_b Omega / (2 pi), three more
+    eb.assert_within(asm.analysis.nb_rev.rotor_speed_rad_s, 10 * np.pi,
+                     eb.gamma(6) * 10 * np.pi, "300 rpm")
+    eb.assert_within(asm.analysis.nb_rev.frequency_hz, 25.0, eb.gamma(10) * 25.0, "25 Hz")
+    eb.assert_within(study.case_assembly(study.cases[1]).analysis.nb_rev.frequency_hz, 27.5,
+                     eb.gamma(10) * 27.5, "27.5 Hz")
 
 
 def test_plain_numbers_are_in_the_parameters_declared_unit(tmp_path):
@@ -194,8 +200,19 @@ axes:
     model = study.case_assembly(c).build(**c.parameters)
     a_in = model.evaluate(2j * np.pi * 3.0)
     i_cyc, i_seat = model.outputs.index("hand_cyc_az"), model.outputs.index("seat_az")
-    assert a_in[i_cyc, 0] == pytest.approx(0.8 * a_in[i_seat, 0], rel=1e-12)
-    np.testing.assert_allclose(study.axes[0].numeric(), [10.0, 20.0])
+    # both rows read the same solve X = (sI - A)^-1 B, and the hands row is the gain times
+    # the seat row (C and D), so the solve's error cancels: the products' rounding
+    # gamma_(n+3) (|C_cyc| + 0.8 |C_seat|) |X| (and the same for D), plus the interpolated
+    # gain's own (a few roundings)
+    s3 = 2j * np.pi * 3.0
+    X = np.abs(np.linalg.solve(s3 * np.eye(model.n_states) - model.A, model.B[:, :1]))
+    C, D = np.abs(model.C), np.abs(model.D)
+    mag = (C[i_cyc] + 0.8 * C[i_seat]) @ X[:, 0] + D[i_cyc, 0] + 0.8 * D[i_seat, 0]
+    eb.assert_within(a_in[i_cyc, 0], 0.8 * a_in[i_seat, 0],
+                     eb.gamma(model.n_states + 3) * mag * (1 + 1e-6)
+                     + eb.gamma(6) * abs(0.8 * a_in[i_seat, 0]), "hands gain 0.8")
+    # the trim points themselves (10.0 asserted exactly above, and 20)
+    np.testing.assert_array_equal(study.axes[0].numeric(), [10.0, 20.0])
     everything = _study(tmp_path, "axes:\n  v: {family: fam.h5, component: hands, points: all}\n",
                         name="all.yaml")
     assert [c.labels["v"] for c in load_study(everything).cases] == ["airspeed=0", "airspeed=20"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -36,11 +37,12 @@ def test_simulate_minimal_with_a_measured_series(tmp_path):
     resp = load_simulation(out / "time_histories.h5")
     model = masst.load_assembly(masst.assemblies_dir() / "minimal.yaml").build()
     ref = masst.simulate(model, t, {"force": force})
-    np.testing.assert_allclose(resp.get("mass_az"), ref.get("mass_az"), rtol=1e-12, atol=1e-12)
+    # the CSV holds 17 significant digits (every double round-trips) and the command runs the
+    # same simulation and measure: bit-equal
+    np.testing.assert_array_equal(resp.get("mass_az"), ref.get("mass_az"))
     row = _rows(out / "measures.csv")[0]
     assert row["weighting"] == "Wk" and row["route"] == "time"
-    assert float(row["a_w_m_s2"]) == pytest.approx(
-        weighted_rms(ref.get("mass_az"), fs, "Wk", route="time"), rel=1e-12)
+    assert float(row["a_w_m_s2"]) == weighted_rms(ref.get("mass_az"), fs, "Wk", route="time")
     assert "caution zone" in (out / "index.html").read_text()
 
 
@@ -74,8 +76,13 @@ def test_measure_and_the_folder_rule(tmp_path):
     aw = [float(rows[c]["a_w_m_s2"]) for c in ("ax", "ay", "az")]
     totals = {r["quantity"]: float(r["value"]) for r in _rows(out / "totals.csv")}
     health = totals["a_v seat (health, k = 1.4, 1.4, 1)"]
-    assert health == pytest.approx(np.sqrt((1.4 * aw[0]) ** 2 + (1.4 * aw[1]) ** 2 + aw[2] ** 2))
-    assert totals["seat A(8), largest k a_w (health)"] == pytest.approx(1.4 * max(aw[:2]) * 0.5)
+    # the printed a_w round-trip (17 digits); the vector sum is a root of three squares of
+    # scaled values on each side (gamma_8 each, in whatever order)
+    want = np.sqrt((1.4 * aw[0]) ** 2 + (1.4 * aw[1]) ** 2 + aw[2] ** 2)
+    eb.assert_within(health, want, 2 * eb.gamma(8) * want, "vector sum")
+    # A(8) = k a_w sqrt(T / 8 h), sqrt(2 / 8) = 0.5 exactly: two or three products per side
+    a8 = 1.4 * max(aw[:2]) * 0.5
+    eb.assert_within(totals["seat A(8), largest k a_w (health)"], a8, 2 * eb.gamma(4) * a8, "A(8)")
     assert main(args) == 0                               # a previous MASST output: replaced
     foreign = tmp_path / "foreign"
     foreign.mkdir()
