@@ -93,3 +93,38 @@ def test_errors_are_those_of_the_per_azimuth_rotor():
     with pytest.raises(NonFiniteError, match="M has non-finite entries at psi = 2.35619 rad"):
         multiblade_samples(M, M, M, np.zeros((8, 9, 1)), n_blades=3, omega=OMEGA, psis=psis,
                            n_per_blade=1, n_fixed=6)
+
+
+@pytest.mark.parametrize("hinge, radius, n_elements", [(0.25, 6.0, 24), (0.0, 7.3, 24),
+                                                       (0.3, 5.1, 7)])
+def test_beam_elements_at_once_are_the_element_one_at_a_time(hinge, radius, n_elements):
+    from masst.parts.rotor.elastic_blade import _beam_element, _beam_elements
+
+    m, EI, omega = 40.0 / (radius - hinge), 5e4, OMEGA
+    xs = np.linspace(hinge, radius, n_elements + 1)
+
+    def tension(x):
+        return 0.5 * m * omega ** 2 * (radius ** 2 - x ** 2)
+
+    k, mm = _beam_elements(xs, EI, m, tension)
+    for i in range(n_elements):
+        ke, me = _beam_element(xs[i + 1] - xs[i], EI, m, xs[i], tension)
+        assert k[i].tobytes() == ke.tobytes() and mm[i].tobytes() == me.tobytes(), i
+
+
+def test_speed_independent_samples_are_shared_and_read_only():
+    from masst.parts.rotor.azimuth_samples import _transforms
+
+    a = art._swashplate_samples(5, 64, 3)
+    assert a is art._swashplate_samples(5, 64, 3) and not a.flags.writeable
+    psis = art._psi_samples(5, None)
+    for psi, row in zip(psis, a, strict=True):
+        assert row.tobytes() == art.swashplate_matrix(5, psi, 3).tobytes()
+    T = _transforms(5, psis, 5, 6)
+    assert T is _transforms(5, psis.copy(), 5, 6) and not any(X.flags.writeable for X in T)
+    # the rotor at two speeds from the shared pieces equals each speed built first
+    blade = Blade.uniform(mass=40.0, radius=6.0, hinge_offset=0.25, c_lag=2000.0)
+    first = articulated_rotor(blade, n_blades=5, omega=30.0, lock=8.3)
+    articulated_rotor(blade, n_blades=5, omega=36.0, lock=8.3)
+    again = articulated_rotor(blade, n_blades=5, omega=30.0, lock=8.3)
+    assert all(getattr(first, X).tobytes() == getattr(again, X).tobytes() for X in "MCK")

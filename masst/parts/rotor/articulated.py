@@ -22,6 +22,7 @@ for ``N = 2`` the periodic terms are averaged and their size is kept in
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -299,6 +300,16 @@ def _psi_samples(n_blades: int, n_psi: int | None) -> np.ndarray:
     return 2.0 * np.pi * np.arange(n_psi) / n_psi
 
 
+@functools.lru_cache(maxsize=32)
+def _swashplate_samples(n_blades: int, n_psi: int, n_controls: int) -> np.ndarray:
+    """:func:`swashplate_matrix` at the :func:`_psi_samples` azimuths, (n_psi, N, n_controls):
+    the same for every build with these sizes (a rotor-speed rebuild reuses it); read-only."""
+    psis = _psi_samples(n_blades, n_psi)
+    swash = np.array([swashplate_matrix(n_blades, psi, n_controls) for psi in psis])
+    swash.setflags(write=False)
+    return swash
+
+
 def _averaged_samples(blade, *, n_blades, omega, lock, cd0, lift_slope, delta3_deg, flap, lag,
                       n_controls, per_blade, n_psi):
     """The multiblade model averaged over the azimuth, every sample at once
@@ -324,8 +335,7 @@ def _averaged_samples(blade, *, n_blades, omega, lock, cd0, lift_slope, delta3_d
                                        idx=[_ALL.index(d) for d in dofs])
     M, C, K, B = az.rotor_samples(parts, n_blades=n_blades, per_blade=per_blade, n_hub=6)
     # per-blade pitch from the swashplate: fixed-frame inputs, periodic for N = 2
-    swash = np.array([swashplate_matrix(n_blades, psi, n_controls) for psi in psis])
-    B = np.matmul(B, swash)
+    B = np.matmul(B, _swashplate_samples(n_blades, psis.size, n_controls))
     stacks = az.multiblade_samples(M, C, K, B, n_blades=n_blades, omega=omega, psis=psis,
                                    n_per_blade=per_blade, n_fixed=6)
     return average_stacks(stacks, n_blades=n_blades, omega=omega)

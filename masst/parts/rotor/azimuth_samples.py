@@ -205,14 +205,18 @@ def rotor_samples(blades, *, n_blades: int, per_blade: int, n_hub: int):
     n = n_blades * p + n_hub
     M, C, K = np.zeros((n_psi, n, n)), np.zeros((n_psi, n, n)), np.zeros((n_psi, n, n))
     B = np.zeros((n_psi, n, n_blades))
-    hub = np.arange(n_blades * p, n)
+    hub = slice(n_blades * p, n)
     for k in range(n_blades):
-        rows = np.concatenate([np.arange(k * p, (k + 1) * p), hub])
-        ix = (slice(None), rows[:, None], rows[None, :])
-        M[ix] += Mb[:, k]
-        C[ix] += Cb[:, k]
-        K[ix] += Kb[:, k]
-        B[:, rows, k] += bb[:, k]
+        # blade k's own rows and the hub rows, as slices (each entry gets the same
+        # additions in the same blade order as an indexed add over those rows)
+        own = slice(k * p, (k + 1) * p)
+        for X, Xb in ((M, Mb), (C, Cb), (K, Kb)):
+            X[:, own, own] += Xb[:, k, :p, :p]
+            X[:, own, hub] += Xb[:, k, :p, p:]
+            X[:, hub, own] += Xb[:, k, p:, :p]
+            X[:, hub, hub] += Xb[:, k, p:, p:]
+        B[:, own, k] += bb[:, k, :p]
+        B[:, hub, k] += bb[:, k, p:]
     return M, C, K, B
 
 
@@ -252,6 +256,26 @@ def _blade_transforms(n_blades: int, psis: np.ndarray, p: int, f: int, derivativ
     return out
 
 
+_TRANSFORMS: dict = {}
+_TRANSFORMS_MAX = 16
+
+
+def _transforms(n_blades: int, psis: np.ndarray, p: int, f: int):
+    """:func:`_blade_transforms` and its first and second derivatives in ``psi`` at
+    ``psis``, read-only; kept per sizes and azimuths (they do not depend on the rotor
+    speed, so a rotor-speed rebuild reuses them)."""
+    key = (n_blades, p, f, psis.shape, psis.tobytes())
+    hit = _TRANSFORMS.get(key)
+    if hit is None:
+        hit = tuple(_blade_transforms(n_blades, psis, p, f, d) for d in (0, 1, 2))
+        for X in hit:
+            X.setflags(write=False)
+        if len(_TRANSFORMS) >= _TRANSFORMS_MAX:
+            _TRANSFORMS.pop(next(iter(_TRANSFORMS)))
+        _TRANSFORMS[key] = hit
+    return hit
+
+
 def multiblade_samples(M, C, K, B, *, n_blades: int, omega: float, psis: np.ndarray,
                        n_per_blade: int, n_fixed: int):
     """:func:`~masst.parts.rotor.mbc.to_multiblade` (Galerkin, fixed-frame inputs) of
@@ -267,11 +291,11 @@ def multiblade_samples(M, C, K, B, *, n_blades: int, omega: float, psis: np.ndar
         if bad.any():
             raise NonFiniteError(f"average_multiblade: {label} has non-finite entries at "
                                  f"psi = {psis[int(np.argmax(bad))]:.6g} rad")
-    T = _blade_transforms(n_blades, psis, n_per_blade, n_fixed, 0)
-    Td = omega * _blade_transforms(n_blades, psis, n_per_blade, n_fixed, 1)
-    Tdd = omega ** 2 * _blade_transforms(n_blades, psis, n_per_blade, n_fixed, 2)
-    # the per-azimuth code premultiplies with a transposed view of a fresh T
-    P = np.swapaxes(_blade_transforms(n_blades, psis, n_per_blade, n_fixed, 0), 1, 2)
+    T, dT, ddT = _transforms(n_blades, psis, n_per_blade, n_fixed)
+    Td = omega * dT
+    Tdd = omega ** 2 * ddT
+    # the per-azimuth code premultiplies with a transposed view of T
+    P = np.swapaxes(T, 1, 2)
     mm = np.matmul
     Mm = mm(mm(P, M), T)
     Cm = mm(P, mm(C, T) + mm(2.0 * M, Td))

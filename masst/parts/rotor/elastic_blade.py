@@ -216,6 +216,36 @@ def _beam_element(L, EI, m, x_a, tension):
     return k + kg, mm
 
 
+def _beam_elements(xs, EI, m, tension):
+    """:func:`_beam_element` of every element between the stations ``xs`` at once,
+    stacks (n_e, 4, 4) of stiffness (with the geometric one) and mass: the same
+    operations in the same order per element (the scalars as there, the 4 x 4 products
+    over the stack), so each element's matrices are :func:`_beam_element`'s bit for bit
+    (a rotor-speed rebuild runs this per speed: 24 elements cost 4 ms one at a time)."""
+    ne = xs.size - 1
+    L = np.array([xs[i + 1] - xs[i] for i in range(ne)])
+    k_scale = np.array([EI / Li ** 3 for Li in L])[:, None, None]
+    m_scale = np.array([m * Li / 420 for Li in L])[:, None, None]
+    one = np.ones(ne)
+    k = k_scale * np.array([[12 * one, 6 * L, -12 * one, 6 * L],
+                            [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+                            [-12 * one, -6 * L, 12 * one, -6 * L],
+                            [6 * L, 2 * L * L, -6 * L, 4 * L * L]]).transpose(2, 0, 1)
+    mm = m_scale * np.array([[156 * one, 22 * L, 54 * one, -13 * L],
+                             [22 * L, 4 * L * L, 13 * L, -3 * L * L],
+                             [54 * one, 13 * L, 156 * one, -22 * L],
+                             [-13 * L, -3 * L * L, -22 * L, 4 * L * L]]).transpose(2, 0, 1)
+    g, wq = _GAUSS_ELEMENT
+    kg = np.zeros((ne, 4, 4))
+    for gi, wi in zip(g, wq, strict=True):
+        s = 0.5 * (gi + 1)
+        coef = np.array([0.5 * wi * L[i] * tension(xs[i] + s * L[i]) for i in range(ne)])
+        dN = np.array([(-6 * s + 6 * s * s) / L, (1 - 4 * s + 3 * s * s) * one,
+                       (6 * s - 6 * s * s) / L, (-2 * s + 3 * s * s) * one]).T   # (ne, 4)
+        kg += coef[:, None, None] * (dN[:, :, None] * dN[:, None, :])
+    return k + kg, mm
+
+
 def hinged_blade_modes(*, radius: float, hinge_offset: float, mass_per_length: float,
                        flap_stiffness: float, omega: float, n_modes: int = 2,
                        n_elements: int = 24, damping: float = 0.0) -> list[BladeMode]:
@@ -262,12 +292,10 @@ def hinged_blade_modes(*, radius: float, hinge_offset: float, mass_per_length: f
     def tension(x):
         return 0.5 * mass_per_length * omega ** 2 * (radius ** 2 - x ** 2)
 
+    ke, me = _beam_elements(xs, flap_stiffness, mass_per_length, tension)
     for i in range(n_elements):
-        ke, me = _beam_element(xs[i + 1] - xs[i], flap_stiffness, mass_per_length, xs[i],
-                               tension)
-        ix = np.ix_(range(2 * i, 2 * i + 4), range(2 * i, 2 * i + 4))
-        K[ix] += ke
-        M[ix] += me
+        K[2 * i:2 * i + 4, 2 * i:2 * i + 4] += ke[i]
+        M[2 * i:2 * i + 4, 2 * i:2 * i + 4] += me[i]
     free = np.arange(1, n)  # hinge: w = 0, slope free
     lam, V = scipy.linalg.eigh(K[np.ix_(free, free)], M[np.ix_(free, free)],
                                subset_by_index=[0, n_modes - 1])
