@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import error_bounds as eb
 import numpy as np
 import pytest
 
@@ -46,11 +47,28 @@ def test_tonal_nbrev_response_gives_the_frequency_domain_gvi(reference):
     for route in ("fft", "time"):
         got = gvi_from_time(rec, signals=sig, weights=weights, c_col=spec.c_col, route=route,
                             initial="periodic")
+        # empirical 1e-6 (not derived): the simulated record's first-order-hold and the time
+        # route's discretisation, (pi f / fs)^2 / 3 = 2e-7, plus the start-up transient
         np.testing.assert_allclose(got.subindices[:, 0], ref.subindices[:, 0], rtol=1e-6)
         assert got.gvi[0] == pytest.approx(ref.gvi[0], rel=1e-6)
     rms = gvi_from_time(rec, signals=sig, weights=weights, convention="rms", route="fft",
                         initial="periodic")
     assert rms.gvi[0] == pytest.approx(ref.gvi[0] / np.sqrt(2), rel=1e-6)
+
+
+def _fft_route_bound(x, fs, sample_error, names=("Wk", "Wh", "Weye")):
+    """Relative bound of a_w by the FFT route on whole cycles of tones (Parseval, no leakage):
+    the filter's rounding over sqrt(n) (Higham 2002, Thm 24.2) and the samples' own rounding,
+    both carried by the largest |W| of the weightings used, over the smallest a_w; the mean
+    square's sum; a sub-index's few products and roots (32 eps)."""
+    from error_bounds import fft_filter_bound
+    from masst.indices import weighted_rms, weighting
+
+    n = x.size
+    h_max = max(float(np.abs(weighting(w, np.fft.rfftfreq(n, 1.0 / fs))).max()) for w in names)
+    a_min = min(weighted_rms(x, fs, w, route="fft", initial="periodic") for w in names)
+    return ((fft_filter_bound(x, h_max) / np.sqrt(n) + h_max * sample_error) / a_min
+            + eb.sum_bound(n) + 32 * eb.EPS)
 
 
 def test_two_harmonics_match_the_harmonic_gvi_rss():
@@ -67,7 +85,12 @@ def test_two_harmonics_match_the_harmonic_gvi_rss():
     ph = np.array([a5, a10])
     ref = harmonic_gvi(rotor_hz, [5, 10], seat_z=ph, hand_col=ph, hand_cyc=ph, eye_z=ph,
                        foot=ph).combined
-    np.testing.assert_allclose(got.subindices[:, 0], ref.subindices[:, 0], rtol=1e-12)
+    # the tones' samples: phase 2 pi k f t to (8 eps |2 pi f t| + 8 eps) each (harmonic_load)
+    sample_error = sum(abs(a) * 8 * eb.EPS * (1 + 2 * np.pi * k * rotor_hz * t[-1])
+                       for k, a in ((5, a5), (10, a10)))
+    rel = _fft_route_bound(x, fs, sample_error)
+    eb.assert_within(got.subindices[:, 0], ref.subindices[:, 0],
+                     rel * np.abs(ref.subindices[:, 0]), "two-tone sub-indices")
 
 
 def test_gvi_from_time_errors():
@@ -99,7 +122,12 @@ def test_relative_vvi_and_foot_factors_follow_the_frequency_domain_forms():
               hand_cyc=[ph["hand_cyc_az"]], eye_z=[ph["eye_az"] - ph["display_az"]],
               foot=[[ph["foot_ax"]], [ph["foot_ay"]], [ph["foot_az"]]],
               foot_factors=FEET_DIRECTION_FACTORS)
-    np.testing.assert_allclose(got.subindices[:, 0], ref.subindices[:, 0], rtol=1e-12)
+    # each channel a tone of its own amplitude: the relative bound of the smallest one
+    # (the sample phase 2 pi f t to 8 eps (1 + 2 pi f t_max))
+    sample_error = 8 * eb.EPS * (1 + 2 * np.pi * f * t[-1])
+    rel = max(_fft_route_bound(x, fs, abs(ph[n]) * sample_error) for n, x in rec.items())
+    eb.assert_within(got.subindices[:, 0], ref.subindices[:, 0],
+                     rel * np.abs(ref.subindices[:, 0]), "relative VVI and feet factors")
     with pytest.raises(ValidationError, match="three foot components"):
         gvi_from_time(rec, fs, GVISignals(hand_col="hand_col_az", hand_cyc="hand_cyc_az",
                                           foot="foot_az"),

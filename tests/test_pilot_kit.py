@@ -81,7 +81,9 @@ def test_rigid_floor_equals_hand_assembly():
     for f in FREQ:
         w, s = 2 * np.pi * f, 2j * np.pi * f
         acc = by_hand(w)
-        # dense solves of a stiff (legs) model both ways: 1e-9 relative
+        # dense solves of a stiff (legs) model both ways: empirical 1e-9 relative (not
+        # derived: the normwise solve bound is 3e-6 ... 3e-9 relative, 1e6 above the measured
+        # 1e-14 ... 1e-15; a componentwise bound of the state-space solve is needed)
         assert response(sys, f, "seat_az") == pytest.approx(acc[2], rel=1e-9)
         assert response(sys, f, "floor_az") == pytest.approx(acc[0], rel=1e-9)
         assert response(sys, f, "seat_frame_az") == pytest.approx(acc[1], rel=1e-9)
@@ -94,6 +96,8 @@ def test_rigid_floor_equals_hand_assembly():
         # cyclic rotates fore-aft and sideways only, so vertically its grip is the floor
         assert response(sys, f, "hand_col_az") == pytest.approx(mayo_meso(s) * acc[0], rel=1e-9)
         assert response(sys, f, "hand_cyc_az") == pytest.approx(acc[0], rel=1e-9)
+        # vertically the cyclic grip is the floor: the same output row, the same solve
+        assert response(sys, f, "hand_cyc_az") == response(sys, f, "floor_az")
         assert response(sys, f, "eye_az") == pytest.approx(eye(s) * acc[6], rel=1e-9)
         # seed 004 Eq. 29 with L = 0.35 m
         rot = (mayo_meso(s) - 1) / s ** 2 / 0.35 * acc[0]
@@ -118,16 +122,18 @@ def test_three_axis_floor_horizontal_components():
     for f in FREQ[::2]:
         s = 2j * np.pi * f
         ax = 1.0 / M_FLOOR         # a = F / m: the pilot models are vertical, the floor alone in x
-        # the collective rotates vertically: horizontally its grip is the floor; the
-        # cyclic's two rotations give Mayo's H on the horizontal floor acceleration
-        assert response(sys, f, "hand_col_ax", 0) == pytest.approx(ax, rel=1e-10)
-        assert response(sys, f, "hand_col_ay", 1) == pytest.approx(ax, rel=1e-10)
+        # the collective rotates vertically: horizontally its grip is the floor, a lone mass
+        # whose acceleration per force is the feedthrough 1 / 500 (one division, as here)
+        assert response(sys, f, "hand_col_ax", 0) == ax
+        assert response(sys, f, "hand_col_ay", 1) == ax
+        # the cyclic's two rotations give Mayo's H on the horizontal floor acceleration:
+        # empirical 1e-10 (not derived: the normwise bound carries the stiff legs' |A|)
         assert response(sys, f, "hand_cyc_ax", 0) == pytest.approx(mayo_meso(s) * ax, rel=1e-10)
         assert response(sys, f, "hand_cyc_ay", 1) == pytest.approx(mayo_meso(s) * ax, rel=1e-10)
-        for grip in ("col", "cyc"):
-            assert abs(response(sys, f, f"hand_{grip}_ax", 2)) < 1e-15
-        assert response(sys, f, "foot_ax", 0) == pytest.approx(ax, rel=1e-12)
-        assert response(sys, f, "foot_ay", 1) == pytest.approx(ax, rel=1e-12)
+        for grip in ("col", "cyc"):       # vertical force, horizontal grip: a structural zero
+            assert response(sys, f, f"hand_{grip}_ax", 2) == 0
+        assert response(sys, f, "foot_ax", 0) == ax
+        assert response(sys, f, "foot_ay", 1) == ax
 
 
 def test_inceptor_node():
@@ -141,10 +147,11 @@ def test_inceptor_node():
     for f in FREQ:
         s = 2j * np.pi * f
         want = response(sys, f, "col_az") + (mayo_meso(s) - 1) * response(sys, f, "floor_az")
+        # empirical 1e-10 (not derived: normwise solve bounds of the stiff model, as above)
         assert response(sys, f, "hand_col_az") == pytest.approx(want, rel=1e-10)
-        # the cyclic has no node: hinged at the seat node, vertically it is the floor
-        assert response(sys, f, "hand_cyc_az") == pytest.approx(response(sys, f, "floor_az"),
-                                                                rel=1e-10)
+        # the cyclic has no node: hinged at the seat node, vertically it is the floor (the
+        # same output row and solve: bit-equal)
+        assert response(sys, f, "hand_cyc_az") == response(sys, f, "floor_az")
 
 
 @pytest.mark.parametrize("drive, signal", [("seat", "seat_frame_az"), ("cushion", "seat_az"),
@@ -152,6 +159,7 @@ def test_inceptor_node():
 def test_arm_drive(drive, signal):
     sys = mount_pilot(rigid_floor(), PilotKit(arm_drive=drive))
     f = 4.0
+    # empirical 1e-10 (not derived: normwise solve bounds of the stiff model)
     assert response(sys, f, "hand_col_az") == pytest.approx(
         response(sys, f, "floor_az") + (mayo_meso(2j * np.pi * f) - 1) * response(sys, f, signal),
         rel=1e-10)
@@ -160,11 +168,10 @@ def test_arm_drive(drive, signal):
 def test_feet_options():
     f = 6.0
     rigid = mount_pilot(rigid_floor(), PilotKit(feet="rigid"))
-    assert response(rigid, f, "foot_az") == pytest.approx(response(rigid, f, "floor_az"),
-                                                          rel=1e-12)
+    # rigid feet, or no legs: the foot output is a copy of the floor row (bit-equal)
+    assert response(rigid, f, "foot_az") == response(rigid, f, "floor_az")
     no_legs = mount_pilot(rigid_floor(), PilotKit(legs=False))
-    assert response(no_legs, f, "foot_az") == pytest.approx(response(no_legs, f, "floor_az"),
-                                                            rel=1e-12)
+    assert response(no_legs, f, "foot_az") == response(no_legs, f, "floor_az")
     no_pedal = mount_pilot(rigid_floor(), PilotKit(pedal_node=None))
     assert "foot_az" not in no_pedal.outputs
     assert no_pedal.metadata["omitted_outputs"]["foot_az"] == "no pedal node given"
@@ -188,6 +195,8 @@ def test_user_reduced_body_gives_the_same_model():
     cms = mount_pilot(rigid_floor(), PilotKit(body=SeatedBody(craig_bampton_body())))
     for f in FREQ:
         for out in ("seat_az", "head_az", "eye_az", "hand_col_az"):
+            # empirical 1e-8 (not derived: two realizations of the stiff body, normwise
+            # solve bounds as above plus the user's CMS congruence)
             assert response(cms, f, out) == pytest.approx(response(ref, f, out), rel=1e-8)
 
 
@@ -200,9 +209,10 @@ def test_other_blocks():
     sys = mount_pilot(rigid_floor(("x", "y", "z")), kit)
     assert "collective_rot" in sys.outputs and "cyclic_lon_rot" in sys.outputs
     f = 3.0
-    assert response(sys, f, "eye_az") == pytest.approx(response(sys, f, "head_az"), rel=1e-12)
+    assert response(sys, f, "eye_az") == response(sys, f, "head_az")   # rigid eyes: a copy
     seed001 = masst.library.get("bdft/seed001/NP-01/run1").evaluate(2j * np.pi * f)[0, 0]
     i = sys.input_index("seat.x:force")[0]
+    # empirical 1e-10 (not derived: normwise solve bounds of the stiff model)
     assert response(sys, f, "cyclic_lon_rot", i) == pytest.approx(
         seed001 * response(sys, f, "floor_ax", i), rel=1e-10)
 
