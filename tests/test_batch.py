@@ -98,8 +98,10 @@ def test_threads_cluster_and_one_by_one_are_identical(study100, threads_run, tmp
     for c in study100.cases:
         run, saved = runs[c.id], _numbers(out_a / "cases" / f"{c.id}.h5")
         assert saved["freq_hz"].tobytes() == run.gvi.freq_hz.tobytes()
+        curves = case_store.read_indices(out_a / "cases" / f"{c.id}.h5")
+        assert list(curves) == list(run.gvi.quantity_names())
         for name in run.gvi.quantity_names():
-            assert saved[f"indices/{name}"].tobytes() == run.gvi.get(name).tobytes(), name
+            assert curves[name].tobytes() == run.gvi.get(name).tobytes(), name
         assert saved["responses/values"].tobytes() == run.response.response[:, 0, :].tobytes()
         assert saved["nbrev/value"].tobytes() == np.asarray(run.nb_rev.value).tobytes()
     # the summary ranks by GVI at N_b/rev, lowest first; the summary store agrees

@@ -216,6 +216,19 @@ def test_few_frequencies_on_large_model_choose_hessenberg():
     assert fr.method.startswith("hessenberg (cost model: 2 frequencies for 200 states")
 
 
+@pytest.mark.parametrize("m, p", [(1, 3), (4, 2)])
+def test_direct_points_match_the_references(m, p):
+    # one LU of sI - A per frequency, with B (m <= p) or C^T (m > p) on the right
+    sys = modal_system(60, m, p, seed=11)
+    freq = np.array([0.7, 13.0, 47.5])
+    fr = frequency_response(sys, freq, method="direct")
+    assert fr.method == "direct (requested)"
+    assert rel_err(fr.response, reference(sys, freq)) < 1e-10
+    assert rel_err(fr.response, control_response(sys, freq)) < 1e-10
+    # never chosen by auto, even for one frequency
+    assert not frequency_response(sys, freq[:1]).method.startswith("direct")
+
+
 def test_few_frequency_decomposition_is_shared_by_selections_of_one_model():
     # reference: a fresh decomposition of the same model (a copy of A), bit for bit
     import gc
@@ -269,7 +282,7 @@ def test_rigid_body_at_zero_hz():
     assert np.all(np.isinf(fr.response[:, :, 0]))
     assert "1 frequencies at a pole set to inf" in fr.method
     assert np.all(np.isfinite(fr.response[:, :, 1]))
-    for method in ("eig", "hessenberg"):
+    for method in ("eig", "hessenberg", "direct"):
         assert frequency_response(sys, freq, method=method).at_pole.tolist() == [True, False]
     with pytest.raises(ValidationError, match=r"frequencies 0 Hz are poles.*at_pole='inf'"):
         frequency_response(sys, freq, at_pole="raise")
@@ -289,7 +302,7 @@ def test_undamped_mode_hit_exactly():
     # x'' + 4 x = u at omega = 2: a pole on the imaginary axis, in every path
     sys = System([[0, 1], [-4.0, 0]], [[0], [1]], [[1, 0]], [[0]], name="undamped")
     f = np.array([1.0 / np.pi, 1.0])
-    for method in ("auto", "eig", "schur", "hessenberg"):
+    for method in ("auto", "eig", "schur", "hessenberg", "direct"):
         fr = frequency_response(sys, f, method=method)
         assert fr.at_pole.tolist() == [True, False], method
         # closed form 1 / (4 - omega^2) at omega = 2 pi
@@ -319,7 +332,7 @@ def test_plan_reuse_with_new_matrices():
     freq = np.geomspace(0.2, 50, 60)
     rng = np.random.default_rng(0)
     B2, C2, D2 = rng.standard_normal((30, 2)), rng.standard_normal((3, 30)), np.ones((3, 2))
-    for method in ("eig", "schur", "hessenberg"):
+    for method in ("eig", "schur", "hessenberg", "direct"):
         plan = prepare(sys, method)
         fr = plan.evaluate(freq, B=B2, C=C2, D=D2)
         ref = reference(sys.replace(B=B2, C=C2, D=D2), freq)

@@ -303,7 +303,9 @@ def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
     at = []
     for m, hz in zip(models, rotor_hz, strict=True):
         freqs = harmonics * hz if hit.size else np.append(harmonics * hz, nb.n_blades * hz)
-        at.append(frequency_response(m, freqs, inputs=inputs, outputs=outputs))
+        # one to three frequencies: an LU of sI - A each costs less than reducing A
+        at.append(frequency_response(m, freqs, inputs=inputs, outputs=outputs,
+                                     method="direct"))
     R = np.stack([fr.response for fr in at])           # (speeds, outputs, inputs, freqs)
     j_unit = inputs.index(inp)
     unit_fr = FrequencyResponse(nb.n_blades * rotor_hz, R[:, :, j_unit, i_unit].T[:, None, :],

@@ -1,9 +1,11 @@
 """One HDF5 file per study case, its validity check, case locks and the attempt log.
 
-A case file ``DIR/cases/<id>.h5`` (format ``masst-batch-case``, version 1) is
+A case file ``DIR/cases/<id>.h5`` (format ``masst-batch-case``, version 2) is
 built in memory, sealed and written to a temporary name, renamed once complete
-(:func:`masst.io.h5safe.write_h5`); it counts as done only if it opens, carries the
-case's id and the study's fingerprint, and holds every dataset listed here.
+(:func:`masst.io.h5safe.write_h5`); it counts as done only if its seal matches its
+bytes (nothing truncated or changed since), and it carries the case's id, the
+study's fingerprint and the mark of a complete write. Few, large datasets: each
+costs its writer and its reader about as much as 100 kB of data.
 
 Layout
 ------
@@ -13,9 +15,10 @@ attributes
     ``convention``, ``weights`` (cC cH cV cF), ``c_col``, ``c_cyc``.
 ``freq_hz`` (nf,)
     The GVI sweep grid, Hz.
-``indices/<name>`` (nf,)
+``indices/values`` (n_indices, nf), ``indices/names`` (n_indices,)
     ``cvi hvi vvi fvi gvi gvi_max gvi_min`` [``bounded_max bounded_min``] in
-    ``units``; ``indices/max_by`` (nf,) the sub-index setting the envelope.
+    ``units`` (:func:`read_indices`); ``indices/max_by`` (nf,) the sub-index setting
+    the envelope.
 ``responses/values`` complex (n_outputs, nf), ``responses/outputs``
     Every output per unit ``gvi_input``.
 ``nbrev/names value band_min band_max band_mean``
@@ -27,8 +30,8 @@ attributes
     Indices under the hub-load spectrum (RSS over harmonics), if configured.
 ``stability/...`` (n_rows,)
     One row per loop, pilot and gear ratio: ``loop pilot gear_ratio
-    gain_margin_db phase_margin_deg stability_margin stable critical_gear_ratio``;
-    attribute ``note``: ``computed`` or why not.
+    gain_margin_db phase_margin_deg stability_margin stable critical_gear_ratio``
+    (none without rows); attribute ``note``: ``computed`` or why not.
 
 Kept results
 ------------
@@ -66,11 +69,12 @@ from .._version import __version__
 from ..io.store import atomic_path
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "StabilityRow", "CaseRecord", "KeptResults", "write_case",
-           "case_valid", "read_case", "kept_path", "save_kept", "load_kept", "prune_kept",
-           "write_error", "read_error", "case_locks", "log_event", "remove_stale"]
+           "case_valid", "read_case", "read_valid_case", "read_indices", "kept_path",
+           "save_kept", "load_kept", "prune_kept", "write_error", "read_error", "case_locks",
+           "log_event", "remove_stale"]
 
 FORMAT = "masst-batch-case"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 KEPT_FORMAT = "masst-batch-kept"
 _KEPT_SUFFIX = ".kept.h5"
 _STAB_FIELDS = ("gear_ratio", "gain_margin_db", "phase_margin_deg", "stability_margin",
@@ -147,8 +151,9 @@ def write_case(path: Path, *, study, case, run, stability_rows=(), stability_not
         a["c_col"] = np.nan if res.c_col is None else res.c_col
         a["c_cyc"] = np.nan if res.c_cyc is None else res.c_cyc
         f["freq_hz"] = res.freq_hz
-        for name in res.quantity_names():
-            f[f"indices/{name}"] = res.get(name)
+        names = res.quantity_names()
+        f["indices/values"] = np.vstack([res.get(name) for name in names])
+        f["indices/names"] = _str(names)
         f["indices/max_by"] = _str(res.max_by)
         f["responses/values"] = fr.response[:, 0, :]
         f["responses/outputs"] = _str(fr.outputs)
@@ -170,35 +175,46 @@ def write_case(path: Path, *, study, case, run, stability_rows=(), stability_not
             f["harmonic/value"] = np.array([float(np.ravel(c.get(n))[0]) for n in names])
         g = f.create_group("stability")
         g.attrs["note"] = stability_note
-        g["loop"] = _str([r.loop for r in stability_rows])
-        g["pilot"] = _str([r.pilot for r in stability_rows])
-        g["stable"] = np.array([r.stable for r in stability_rows], dtype=bool)
-        for key in _STAB_FIELDS:
-            g[key] = np.array([getattr(r, key) for r in stability_rows], dtype=float)
+        if stability_rows:
+            g["loop"] = _str([r.loop for r in stability_rows])
+            g["pilot"] = _str([r.pilot for r in stability_rows])
+            g["stable"] = np.array([r.stable for r in stability_rows], dtype=bool)
+            for key in _STAB_FIELDS:
+                g[key] = np.array([getattr(r, key) for r in stability_rows], dtype=float)
         a["complete"] = True  # last: a file without it was not written by this function
 
 
 def case_valid(path: Path, case_id: str, fingerprint: str) -> bool:
     """True when ``path`` is a complete case file of ``case_id`` under ``fingerprint``.
 
-    Anything else (missing, truncated, foreign, another case, stale
-    fingerprint, unreadable datasets) is False: the case is computed again.
+    Anything else (missing, truncated, changed, foreign, another case, stale
+    fingerprint or format) is False: the case is computed again.
     """
+    return _open_valid(path, case_id, fingerprint, lambda f: True) is not None
+
+
+def read_valid_case(path: Path, case_id: str, fingerprint: str) -> CaseRecord | None:
+    """:func:`read_case` of a file :func:`case_valid` accepts, else None (one opening)."""
+    return _open_valid(path, case_id, fingerprint, _record)
+
+
+def _open_valid(path: Path, case_id: str, fingerprint: str, read):
     import h5py
 
+    from ..io.h5safe import seal_state
+
     try:
+        # the seal first: libhdf5 never parses a truncated or changed file (it can hang)
+        if seal_state(path) != "sealed":
+            return None
         with h5py.File(path, "r") as f:
             a = f.attrs
             ok = (a.get("format") == FORMAT and a.get("format_version") == FORMAT_VERSION
                   and a.get("case_id") == case_id and a.get("fingerprint") == fingerprint
                   and bool(a.get("complete", False)))
-            if not ok:
-                return False
-            for key in ("freq_hz", "indices/gvi", "responses/values", "peaks/value"):
-                f[key][()]  # reading catches truncated data
-            return True
+            return read(f) if ok else None
     except (OSError, KeyError, ValueError, TypeError):
-        return False
+        return None
 
 
 def read_case(path: Path) -> CaseRecord:
@@ -206,21 +222,48 @@ def read_case(path: Path) -> CaseRecord:
     import h5py
 
     with h5py.File(path, "r") as f:
-        peaks = dict(zip(f["peaks/names"].asstr()[()], f["peaks/value"][()].tolist(), strict=True))
-        if "nbrev" in f:
-            metric = dict(zip(f["nbrev/names"].asstr()[()], f["nbrev/value"][()].tolist(),
-                              strict=True))
-        else:
-            metric = dict(peaks)
-        g = f["stability"]
+        return _record(f)
+
+
+def _record(f) -> CaseRecord:
+    peaks = dict(zip(f["peaks/names"].asstr()[()], f["peaks/value"][()].tolist(), strict=True))
+    if "nbrev" in f:
+        metric = dict(zip(f["nbrev/names"].asstr()[()], f["nbrev/value"][()].tolist(),
+                          strict=True))
+    else:
+        metric = dict(peaks)
+    g = f["stability"]
+    rows = ()
+    if "loop" in g:
         cols = {k: g[k][()] for k in _STAB_FIELDS}
         rows = tuple(StabilityRow(lp, pl, *(float(cols[k][i]) for k in _STAB_FIELDS[:4]),
                                   bool(st), float(cols["critical_gear_ratio"][i]))
                      for i, (lp, pl, st) in enumerate(zip(g["loop"].asstr()[()],
                                                           g["pilot"].asstr()[()],
                                                           g["stable"][()], strict=True)))
-        return CaseRecord(str(f.attrs["case_id"]), json.loads(f.attrs["labels"]), metric, peaks,
-                          rows, str(g.attrs.get("note", "")), str(f.attrs["units"]))
+    return CaseRecord(str(f.attrs["case_id"]), json.loads(f.attrs["labels"]), metric, peaks,
+                      rows, str(g.attrs.get("note", "")), str(f.attrs["units"]))
+
+
+def read_indices(path: Path) -> dict[str, np.ndarray]:
+    """The index curves of a case file: name -> values on ``freq_hz``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from masst.io.h5safe import write_h5
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "case.h5"
+    >>> with write_h5(p) as f:     # the layout's two datasets, by hand
+    ...     f["indices/values"] = [[1.0, 2.0], [3.0, 4.0]]
+    ...     f["indices/names"] = ["cvi", "gvi"]
+    >>> {k: v.tolist() for k, v in read_indices(p).items()}
+    {'cvi': [1.0, 2.0], 'gvi': [3.0, 4.0]}
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        values = f["indices/values"][()]
+        return dict(zip(f["indices/names"].asstr()[()], values, strict=True))
 
 
 @dataclass(frozen=True, eq=False)

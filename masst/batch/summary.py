@@ -87,8 +87,7 @@ def collect(study, out_dir) -> StudySummary:
     units = ""
     for i, case in enumerate(study.cases):
         path = cases_dir / f"{case.id}.h5"
-        if cs.case_valid(path, case.id, study.fingerprint):
-            rec = cs.read_case(path)
+        if (rec := cs.read_valid_case(path, case.id, study.fingerprint)) is not None:
             metric[i] = [rec.metric.get(m, np.nan) for m in METRICS]
             peaks[i] = [rec.peaks.get(m, np.nan) for m in METRICS]
             stab[case.id] = rec.stability

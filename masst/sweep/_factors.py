@@ -239,6 +239,50 @@ class FirstOrderFactors:
 _HESSENBERG_CHUNK = 8   # frequencies per parallel work item of the Hessenberg sweep
 
 
+class DirectFactors:
+    """No decomposition of ``A``: one complex LU of ``sI - A_b`` per frequency (LAPACK).
+
+    For a handful of frequencies (the N_b/rev points of a rotor-speed band): an LU with
+    partial pivoting costs ``8/3 n^3`` real flops a frequency, a Hessenberg reduction
+    with ``Q`` ``10/3 n^3`` plus its projections. Backward stable, like the Hessenberg
+    LU: the computed ``X`` solves ``(sI - A_b + E) X = S^-1 B`` with
+    ``|E| <= gamma_n |L| |U|``. The solve runs with the smaller of ``B`` and ``C^T``
+    on the right.
+    """
+
+    kind = "direct"
+
+    def __init__(self, bal: Balanced):
+        self.bal = bal
+
+    def evaluate(self, B, C, D, s):
+        Bb, Cb = self.bal.balanced(B, C)
+        D = np.asarray(D, dtype=float)
+        p, m = D.shape
+        n = self.bal.n
+        out = np.zeros((p, m, s.size), dtype=complex)
+        mask = self.bal.pole_mask(s, None)
+        tol = n * EPS * max(self.bal.anorm, 1.0)
+        minus_a = -np.asarray(self.bal.Ab, dtype=complex)
+        diag = np.arange(n)
+        getrf, getrs = scipy.linalg.lapack.zgetrf, scipy.linalg.lapack.zgetrs
+        right = _c(Bb, complex) if m <= p else _c(Cb.T, complex)
+        for k, sk in enumerate(s):
+            M = minus_a.copy()
+            M[diag, diag] += sk
+            lu, piv, info = getrf(M, overwrite_a=True)
+            if info > 0 or np.abs(np.diagonal(lu)).min() <= tol:
+                mask[k] = True      # sI - A singular to working precision: a pole
+                continue
+            if m <= p:
+                X, _ = getrs(lu, piv, right)
+                out[:, :, k] = Cb @ X + D
+            else:           # (sI - A)^T Y = C^T: G = Y^T B
+                Y, _ = getrs(lu, piv, right, trans=1)
+                out[:, :, k] = Y.T @ Bb + D
+        return out, mask
+
+
 class HessenbergFactors:
     """Hessenberg form ``A_b = Q H Q^T``; one Hessenberg LU per frequency."""
 

@@ -38,10 +38,11 @@ def frequency_response(system: System | Structure, freq_hz, inputs: Sequence[str
         Finite, non-negative frequencies in Hz, any order.
     inputs, outputs : sequence of str, optional
         Signals to keep, in this order (default all).
-    method : {"auto", "eig", "schur", "hessenberg", "modal2"}
+    method : {"auto", "eig", "schur", "hessenberg", "modal2", "direct"}
         Algorithm; ``"auto"`` chooses per model (see :func:`masst.sweep.prepare`;
         it may also pick ``"eig+schur"``) and the result's ``method`` says which
-        ran and why.
+        ran and why. ``"direct"``: an LU of ``sI - A`` per frequency (one to three
+        frequencies).
     at_pole : {"inf", "raise"}
         Behaviour at a frequency where ``sI - A`` is singular (0 Hz with
         rigid-body modes or integrators): ``inf`` entries flagged in

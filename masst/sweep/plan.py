@@ -9,7 +9,8 @@ method
     (real Schur back substitution, O(n^2 m)), ``"eig+schur"`` (a small
     clustered Schur block plus the pole-residue sum), ``"hessenberg"``
     (Hessenberg LU, O(n^2 min(p, m))), ``"modal2"`` (decoupled second-order
-    modes of ``A = [[0, I], [-X, -Y]]``, O(n p m)), ``"static"`` (no states).
+    modes of ``A = [[0, I], [-X, -Y]]``, O(n p m)), ``"direct"`` (one LU of
+    ``sI - A`` per frequency, O(n^3)), ``"static"`` (no states).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from .result import FrequencyResponse
 __all__ = ["SweepPlan", "prepare", "METHODS", "EIG_COND_MAX"]
 
 #: Methods accepted by :func:`prepare` and :func:`masst.sweep.frequency_response`.
-METHODS = ("auto", "eig", "schur", "hessenberg", "modal2")
+METHODS = ("auto", "eig", "schur", "hessenberg", "modal2", "direct")
 #: Largest eigenvector condition number for which ``"auto"`` uses the
 #: pole-residue sum; its error grows like ``eps * cond(V)``.
 EIG_COND_MAX = 1e5
@@ -67,7 +68,7 @@ class SweepPlan:
         The (selected) system the plan was made for.
     method : str
         Path used: ``"eig"``, ``"eig+schur"``, ``"schur"``, ``"hessenberg"``,
-        ``"modal2"``, ``"structure-modal"`` or ``"static"``.
+        ``"modal2"``, ``"direct"``, ``"structure-modal"`` or ``"static"``.
     reason : str
         Why this path was chosen (the figures that decided it).
     """
@@ -202,7 +203,7 @@ def prepare(system: System, method: str = "auto", *, inputs=None, outputs=None,
     ----------
     system : System
         The model.
-    method : {"auto", "eig", "schur", "hessenberg", "modal2"}
+    method : {"auto", "eig", "schur", "hessenberg", "modal2", "direct"}
         ``"auto"`` picks, in this order: ``"modal2"`` when ``A`` has the exact
         first-order form of a structure, ``[[0, I], [-X, -Y]]``, and ``Y`` is
         diagonal in the modes of ``X``; ``"hessenberg"`` when the cost model
@@ -213,7 +214,9 @@ def prepare(system: System, method: str = "auto", *, inputs=None, outputs=None,
         has eigenvector condition ``<= EIG_COND_MAX``, by ``"eig"`` when there
         is no cluster and the condition holds for the whole, and by ``"schur"``
         otherwise. A named method is used as asked (``"modal2"`` raises when
-        not applicable).
+        not applicable); ``"direct"`` (an LU of ``sI - A`` per frequency, no
+        decomposition of ``A``) is never picked by ``"auto"``: it pays for one to
+        three frequencies, as at the N_b/rev points of a rotor-speed band.
     inputs, outputs : sequence of str, optional
         Signals to keep (default all), see :meth:`System.select`.
     n_freq : int, optional
@@ -310,6 +313,9 @@ def _choose(system: System, method: str, n_freq: int | None, A_own=None) -> Swee
     own = A if A_own is None else A_own
     if method == "hessenberg":
         return SweepPlan(system, _hessenberg_factors(own), "hessenberg", "requested")
+    if method == "direct":
+        return SweepPlan(system, _factors.DirectFactors(_factors.Balanced(A)), "direct",
+                         "requested")
     if method == "auto" and n_freq is not None:
         nf = int(n_freq)
         q = min(p, m)
