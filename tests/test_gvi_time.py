@@ -61,13 +61,12 @@ def _fft_route_bound(x, fs, sample_error, names=("Wk", "Wh", "Weye")):
     the filter's rounding over sqrt(n) (Higham 2002, Thm 24.2) and the samples' own rounding,
     both carried by the largest |W| of the weightings used, over the smallest a_w; the mean
     square's sum; a sub-index's few products and roots (32 eps)."""
-    from error_bounds import fft_filter_bound
     from masst.indices import weighted_rms, weighting
 
     n = x.size
     h_max = max(float(np.abs(weighting(w, np.fft.rfftfreq(n, 1.0 / fs))).max()) for w in names)
     a_min = min(weighted_rms(x, fs, w, route="fft", initial="periodic") for w in names)
-    return ((fft_filter_bound(x, h_max) / np.sqrt(n) + h_max * sample_error) / a_min
+    return ((eb.fft_filter_bound(x, h_max) / np.sqrt(n) + h_max * sample_error) / a_min
             + eb.sum_bound(n) + 32 * eb.EPS)
 
 
