@@ -263,8 +263,10 @@ def harmonic_of_model(asm, model: System, rotor_hz: float):
         return None
     loads, harmonics = config
     signals = gvi_signals(asm)
+    # a few harmonics: an LU of sI - A per frequency costs less than reducing A
     at = frequency_response(model, harmonics * rotor_hz, inputs=list(loads),
-                            outputs=list(dict.fromkeys(signals.outputs())))
+                            outputs=list(dict.fromkeys(signals.outputs())),
+                            method="direct" if harmonics.size <= 3 else "auto")
     return harmonic_gvi_from_response(at, rotor_hz, loads, harmonics, signals,
                                       **gvi_options(asm))
 
@@ -303,9 +305,9 @@ def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
     at = []
     for m, hz in zip(models, rotor_hz, strict=True):
         freqs = harmonics * hz if hit.size else np.append(harmonics * hz, nb.n_blades * hz)
-        # one to three frequencies: an LU of sI - A each costs less than reducing A
+        # a few frequencies: an LU of sI - A each costs less than reducing A
         at.append(frequency_response(m, freqs, inputs=inputs, outputs=outputs,
-                                     method="direct"))
+                                     method="direct" if freqs.size <= 3 else "auto"))
     R = np.stack([fr.response for fr in at])           # (speeds, outputs, inputs, freqs)
     j_unit = inputs.index(inp)
     unit_fr = FrequencyResponse(nb.n_blades * rotor_hz, R[:, :, j_unit, i_unit].T[:, None, :],

@@ -434,8 +434,16 @@ def log_event(log_file: Path, event: str, case_id: str, **info) -> None:
         os.close(fd)
 
 
-def remove_stale(cases_dir: Path, case_id: str) -> None:
-    """Delete temporary files a killed writer left for ``case_id`` (hold its lock)."""
-    for tmp in cases_dir.glob(f".{case_id}.*"):
+def remove_stale(cases_dir: Path, case_ids) -> None:
+    """Delete temporary files killed writers left for ``case_ids`` (hold their locks).
+
+    One listing of the folder for all of them (a study's folder holds a file per case).
+    """
+    leads = tuple(f".{cid}." for cid in ([case_ids] if isinstance(case_ids, str) else case_ids))
+    try:
+        entries = [e.path for e in os.scandir(cases_dir) if e.name.startswith(leads)]
+    except OSError:
+        return
+    for path in entries:
         with contextlib.suppress(OSError):
-            tmp.unlink()
+            os.unlink(path)

@@ -334,8 +334,8 @@ def run_chunk(job: _Job, case_ids: Sequence[str]) -> ChunkResult:
     kept = _Kept(study.rank_by) if job.keep else None
     with _thread_limits(job), cs.case_locks(out / _CASE_LOCKS, case_ids):
         todo = []
+        cs.remove_stale(cases_dir, case_ids)
         for cid in case_ids:
-            cs.remove_stale(cases_dir, cid)
             if cs.case_valid(cases_dir / f"{cid}.h5", cid, study.fingerprint):
                 status[cid] = "skipped"  # finished meanwhile (e.g. by a killed run's worker)
             else:
