@@ -291,3 +291,40 @@ def test_critical_gains_match_a_brute_force_eigenvalue_scan(poles, gain, note):
     for bf, bs in zip(fast.boundaries, slow.boundaries, strict=True):
         d_k = _k_bound(L, bs.gain)[0] + _k_bound(L, bs.gain, route="abscissa")[0]
         assert_within(bf.gain, bs.gain, d_k, "critical gain, both routes")
+
+
+def test_root_locus_follows_a_break_away_pair_without_shrinking_its_steps(monkeypatch):
+    """L = 1/((s + 1)(s + 2)(s + 10)): the poles from -1 and -2 meet on the real axis and
+    leave as a complex pair. Near the meeting point neither pole's prediction is within a
+    quarter of their distance at any step size; the pair is accepted as a pair (each
+    prediction within a quarter of the distance to the third pole). Every step holds the
+    closed-loop eigenvalues (independent: numpy.roots of the characteristic polynomial),
+    no branch jumps, and the continuation needs far fewer eigenvalue problems than
+    halving down to the smallest step did."""
+    import sys
+
+    gs = sys.modules["masst.stability.gain_study"]
+    loop = System.from_zpk([], [-1.0, -2.0, -10.0], 1.0, inputs=["e"], outputs=["y"])
+    calls = []
+    real = gs.closed_loop_eigvals
+    monkeypatch.setattr(gs, "closed_loop_eigvals",
+                        lambda mp, k=1.0, owner="loop": calls.append(k) or real(mp, k, owner))
+    rl = root_locus(loop, 40.0)
+    with_pairs = len(calls)
+    charpoly = np.poly([-1.0, -2.0, -10.0])
+    for j, k in enumerate(rl.gains):
+        ref = np.roots(charpoly + np.r_[0, 0, 0, k])
+        # companion roots and eigenvalues are both exact for coefficients perturbed by
+        # e <= c n eps (|coefficients| + k) (backward stable, c = 10); a root moves by at
+        # most e / |p'| where simple and sqrt(e / |p''/2|) <= sqrt(e) at the double root
+        # of the break-away point (|p''/2| = |3 s + 13| > 8 there)
+        e = 10 * 3 * EPS * (np.abs(charpoly).sum() + k)
+        assert_within(np.sort_complex(rl.poles[:, j]), np.sort_complex(ref),
+                      2 * np.sqrt(e), f"locus at k = {k}")
+    assert np.any(np.abs(rl.poles[:2].imag) > 1.0)   # the pair has left the real axis
+    jumps = np.abs(np.diff(rl.poles, axis=1)) / (np.abs(rl.poles[:, :-1]) + 1e-3)
+    assert jumps.max() < 0.12
+    calls.clear()
+    monkeypatch.setattr(gs, "_meeting_pairs", lambda m, e, c: np.zeros(m.size, dtype=bool))
+    root_locus(loop, 40.0)
+    assert with_pairs < 0.7 * len(calls), (with_pairs, len(calls))

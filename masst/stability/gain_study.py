@@ -419,9 +419,42 @@ def _match(prev: np.ndarray, pred: np.ndarray, new: np.ndarray) -> tuple[np.ndar
     sep = d.min(axis=1) if new.size > 1 else np.full(new.size, np.inf)
     scale = 1e-3 * max(1.0, float(np.abs(prev).max()))
     move = np.abs(matched - prev)
-    ok = bool(np.all((err <= 0.25 * sep) | (err <= 1e-9 * scale))
-              and np.all(move <= 0.1 * np.abs(prev) + scale))
+    clear = (err <= 0.25 * sep) | (err <= 1e-9 * scale)
+    if not clear.all():
+        clear = clear | _meeting_pairs(matched, err, clear)
+    ok = bool(np.all(clear) and np.all(move <= 0.1 * np.abs(prev) + scale))
     return matched, ok, float(np.max(move / (np.abs(prev) + scale))) if prev.size else 0.0
+
+
+def _meeting_pairs(matched: np.ndarray, err: np.ndarray, clear: np.ndarray) -> np.ndarray:
+    """Poles whose match is ambiguous only within a pair meeting at a branch point.
+
+    Where two branches meet (a break-away point, or a double pole at ``k = 0``) the two
+    poles move as ``+-c sqrt(k - k0)``: no step is small enough for either prediction
+    to be closer to its pole than a quarter of their distance, and the halving went down
+    to the smallest step (about 80 of the 220 eigenvalue problems of the reference
+    helicopter's locus). A pair that are each other's nearest poles is accepted as a pair
+    when each prediction error stays below a quarter of the distance from the pair to
+    every other pole: the pair is then followed unambiguously, and within it the optimal
+    assignment decides (at the meeting point both branches go on from the same place).
+    """
+    n = matched.size
+    out = np.zeros(n, dtype=bool)
+    if n < 3:
+        return out
+    d = np.abs(matched[:, None] - matched[None, :])
+    np.fill_diagonal(d, np.inf)
+    nearest = np.argmin(d, axis=1)
+    for i in np.nonzero(~clear)[0]:
+        j = nearest[i]
+        if nearest[j] != i:
+            continue
+        rest = np.ones(n, dtype=bool)
+        rest[[i, j]] = False
+        gap = min(d[i, rest].min(), d[j, rest].min())
+        if max(err[i], err[j]) <= 0.25 * gap:
+            out[i] = out[j] = True
+    return out
 
 
 def root_locus(loop: System, gain_max: float, *, gain_min: float = 0.0,
@@ -457,8 +490,12 @@ def root_locus(loop: System, gain_max: float, *, gain_min: float = 0.0,
     assignment (:func:`scipy.optimize.linear_sum_assignment`). A step is
     accepted when every match is unambiguous (prediction error below a quarter
     of the distance to the next-nearest eigenvalue) and no pole moved more than
-    10 % of its magnitude; otherwise the step is halved. Accepted easy steps
-    grow by 1.5. Poles are tagged with the block they start from
+    10 % of its magnitude; otherwise the step is halved. Two poles that meet (a
+    break-away point, a double pole), whose predictions cannot be that close at
+    any step size, are accepted as a pair when they are each other's nearest
+    eigenvalues and both prediction errors stay below a quarter of the distance
+    from the pair to every other eigenvalue. Accepted easy steps grow by 1.5.
+    Poles are tagged with the block they start from
     (:func:`pole_groups`) on the full loop, then matched to the minimal part.
 
     Examples
