@@ -461,3 +461,20 @@ def definite_pencil_eigenvalue_bound(K, M, lam) -> np.ndarray:
     norm_k = np.linalg.norm(K, 2)
     mu = np.linalg.eigvalsh(M)
     return C_LAPACK * n * EPS * (2 * norm_k / mu[0] + np.abs(np.asarray(lam)) * mu[-1] / mu[0])
+
+
+def shared_solve_bound(system, s, row_a: int, row_b: int, weight: float = 1.0,
+                       col: int = 0) -> float:
+    """Bound on ``|G_a(s) - weight G_b(s)|`` of one ``System.evaluate`` where output row
+    ``a`` is ``weight`` times row ``b`` in ``C`` and ``D`` (a copy of a signal, a gain):
+    both read the same solve ``X = (sI - A)^-1 B``, so its error cancels and only the
+    products ``C X + D`` differ, each a dot product of ``n`` terms (``gamma_(n+2)`` of
+    ``|C_row| |X| + |D|``; a BLAS kernel may sum two equal rows differently), plus the
+    weight's own rounding. ``|X|`` is taken from a solve here (a magnitude only, 1e-6 spare).
+    """
+    A, B = np.asarray(system.A, dtype=float), np.asarray(system.B, dtype=float)
+    C, D = np.abs(np.asarray(system.C, dtype=float)), np.abs(np.asarray(system.D, dtype=float))
+    n = A.shape[0]
+    X = np.abs(np.linalg.solve(s * np.eye(n) - A, B[:, col])) if n else np.zeros(0)
+    mag = C[row_a] @ X + D[row_a, col] + abs(weight) * (C[row_b] @ X + D[row_b, col])
+    return gamma(n + 3) * mag * (1 + 1e-6)

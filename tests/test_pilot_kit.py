@@ -2,6 +2,7 @@
 
 import math
 
+import error_bounds as eb
 import numpy as np
 import pytest
 import scipy.linalg
@@ -75,6 +76,15 @@ def response(sys, f, output, inp=0):
     return sys.evaluate(2j * np.pi * f)[sys.output_index(output)[0], inp]
 
 
+def assert_same_row(sys, f, a, b, inp=0):
+    """Outputs ``a`` and ``b`` have equal rows of C and D: equal to the products' rounding
+    (not bit-equal: a BLAS kernel may sum two equal rows in different orders)."""
+    s = 2j * np.pi * f
+    ia, ib = sys.output_index(a)[0], sys.output_index(b)[0]
+    eb.assert_within(response(sys, f, a, inp), response(sys, f, b, inp),
+                     eb.shared_solve_bound(sys, s, ia, ib, col=inp), f"{a} = {b}")
+
+
 def test_rigid_floor_equals_hand_assembly():
     sys = mount_pilot(rigid_floor(), inputs={"F": "seat.z:force"})
     assert sys.inputs == ("F",)
@@ -96,8 +106,8 @@ def test_rigid_floor_equals_hand_assembly():
         # cyclic rotates fore-aft and sideways only, so vertically its grip is the floor
         assert response(sys, f, "hand_col_az") == pytest.approx(mayo_meso(s) * acc[0], rel=1e-9)
         assert response(sys, f, "hand_cyc_az") == pytest.approx(acc[0], rel=1e-9)
-        # vertically the cyclic grip is the floor: the same output row, the same solve
-        assert response(sys, f, "hand_cyc_az") == response(sys, f, "floor_az")
+        # vertically the cyclic grip is the floor: equal output rows of the same solve
+        assert_same_row(sys, f, "hand_cyc_az", "floor_az")
         assert response(sys, f, "eye_az") == pytest.approx(eye(s) * acc[6], rel=1e-9)
         # seed 004 Eq. 29 with L = 0.35 m
         rot = (mayo_meso(s) - 1) / s ** 2 / 0.35 * acc[0]
@@ -149,9 +159,9 @@ def test_inceptor_node():
         want = response(sys, f, "col_az") + (mayo_meso(s) - 1) * response(sys, f, "floor_az")
         # empirical 1e-10 (not derived: normwise solve bounds of the stiff model, as above)
         assert response(sys, f, "hand_col_az") == pytest.approx(want, rel=1e-10)
-        # the cyclic has no node: hinged at the seat node, vertically it is the floor (the
-        # same output row and solve: bit-equal)
-        assert response(sys, f, "hand_cyc_az") == response(sys, f, "floor_az")
+        # the cyclic has no node: hinged at the seat node, vertically it is the floor (equal
+        # output rows of the same solve)
+        assert_same_row(sys, f, "hand_cyc_az", "floor_az")
 
 
 @pytest.mark.parametrize("drive, signal", [("seat", "seat_frame_az"), ("cushion", "seat_az"),
@@ -168,10 +178,10 @@ def test_arm_drive(drive, signal):
 def test_feet_options():
     f = 6.0
     rigid = mount_pilot(rigid_floor(), PilotKit(feet="rigid"))
-    # rigid feet, or no legs: the foot output is a copy of the floor row (bit-equal)
-    assert response(rigid, f, "foot_az") == response(rigid, f, "floor_az")
+    # rigid feet, or no legs: the foot output row equals the floor row
+    assert_same_row(rigid, f, "foot_az", "floor_az")
     no_legs = mount_pilot(rigid_floor(), PilotKit(legs=False))
-    assert response(no_legs, f, "foot_az") == response(no_legs, f, "floor_az")
+    assert_same_row(no_legs, f, "foot_az", "floor_az")
     no_pedal = mount_pilot(rigid_floor(), PilotKit(pedal_node=None))
     assert "foot_az" not in no_pedal.outputs
     assert no_pedal.metadata["omitted_outputs"]["foot_az"] == "no pedal node given"
@@ -209,7 +219,9 @@ def test_other_blocks():
     sys = mount_pilot(rigid_floor(("x", "y", "z")), kit)
     assert "collective_rot" in sys.outputs and "cyclic_lon_rot" in sys.outputs
     f = 3.0
-    assert response(sys, f, "eye_az") == response(sys, f, "head_az")   # rigid eyes: a copy
+    # rigid eyes: the head's row (driven vertically; input 0 is the horizontal seat force,
+    # to which both are exactly zero)
+    assert_same_row(sys, f, "eye_az", "head_az", sys.input_index("seat.z:force")[0])
     seed001 = masst.library.get("bdft/seed001/NP-01/run1").evaluate(2j * np.pi * f)[0, 0]
     i = sys.input_index("seat.x:force")[0]
     # empirical 1e-10 (not derived: normwise solve bounds of the stiff model)

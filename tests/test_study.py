@@ -201,15 +201,11 @@ axes:
     a_in = model.evaluate(2j * np.pi * 3.0)
     i_cyc, i_seat = model.outputs.index("hand_cyc_az"), model.outputs.index("seat_az")
     # both rows read the same solve X = (sI - A)^-1 B, and the hands row is the gain times
-    # the seat row (C and D), so the solve's error cancels: the products' rounding
-    # gamma_(n+3) (|C_cyc| + 0.8 |C_seat|) |X| (and the same for D), plus the interpolated
-    # gain's own (a few roundings)
+    # the seat row (C and D), so the solve's error cancels: the products' rounding, plus the
+    # interpolated gain's own (a few roundings)
     s3 = 2j * np.pi * 3.0
-    X = np.abs(np.linalg.solve(s3 * np.eye(model.n_states) - model.A, model.B[:, :1]))
-    C, D = np.abs(model.C), np.abs(model.D)
-    mag = (C[i_cyc] + 0.8 * C[i_seat]) @ X[:, 0] + D[i_cyc, 0] + 0.8 * D[i_seat, 0]
     eb.assert_within(a_in[i_cyc, 0], 0.8 * a_in[i_seat, 0],
-                     eb.gamma(model.n_states + 3) * mag * (1 + 1e-6)
+                     eb.shared_solve_bound(model, s3, i_cyc, i_seat, 0.8)
                      + eb.gamma(6) * abs(0.8 * a_in[i_seat, 0]), "hands gain 0.8")
     # the trim points themselves (10.0 asserted exactly above, and 20)
     np.testing.assert_array_equal(study.axes[0].numeric(), [10.0, 20.0])
