@@ -115,9 +115,9 @@ def test_beam_elements_at_once_are_the_element_one_at_a_time(hinge, radius, n_el
 def test_speed_independent_samples_are_shared_and_read_only():
     from masst.parts.rotor.azimuth_samples import _transforms
 
-    a = art._swashplate_samples(5, 64, 3)
-    assert a is art._swashplate_samples(5, 64, 3) and not a.flags.writeable
     psis = art._psi_samples(5, None)
+    a = art._swashplate_samples(5, psis.size, 3)
+    assert a is art._swashplate_samples(5, psis.size, 3) and not a.flags.writeable
     for psi, row in zip(psis, a, strict=True):
         assert row.tobytes() == art.swashplate_matrix(5, psi, 3).tobytes()
     T = _transforms(5, psis, 5, 6)
@@ -128,3 +128,26 @@ def test_speed_independent_samples_are_shared_and_read_only():
     articulated_rotor(blade, n_blades=5, omega=36.0, lock=8.3)
     again = articulated_rotor(blade, n_blades=5, omega=30.0, lock=8.3)
     assert all(getattr(first, X).tobytes() == getattr(again, X).tobytes() for X in "MCK")
+
+
+@pytest.mark.parametrize("n_blades", [2, 3, 4, 5, 7])
+def test_default_azimuth_count_averages_as_many_samples_do(n_blades):
+    # the hover integrands hold harmonics up to N + 1: max(16, 4 N) samples give the
+    # exact mean, as 64 (the former default) and 96 do, up to each mean's rounding
+    from error_bounds import mbc_average_bound
+
+    eb = _elastic(torsion=True)
+    default = articulated_rotor(eb, n_blades=n_blades, omega=OMEGA, lock=8.3)
+    for n_psi in (64, 96):
+        many = articulated_rotor(eb, n_blades=n_blades, omega=OMEGA, lock=8.3, n_psi=n_psi)
+        bound = mbc_average_bound(n_blades, max(16, 4 * n_blades)) + \
+            mbc_average_bound(n_blades, n_psi)
+        for label in ("M", "C", "K", "Bf"):
+            a, b = getattr(default, label), getattr(many, label)
+            assert np.abs(a - b).max() <= bound * np.abs(b).max(), (label, n_psi)
+        # the periodic terms of two blades are seen alike (time invariant otherwise)
+        r, r_many = default.metadata["mbc_residual"], many.metadata["mbc_residual"]
+        if n_blades == 2:
+            assert abs(r - r_many) <= bound * r_many
+        else:
+            assert max(r, r_many) <= mbc_average_bound(n_blades, n_psi)

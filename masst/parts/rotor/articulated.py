@@ -124,7 +124,10 @@ def articulated_rotor(blade: Blade, *, n_blades: int, omega: float, lock: float 
         default identity: ``x`` towards ``psi = 0``, ``z`` up the shaft,
         rotation anticlockwise seen from above.
     n_psi : int, optional
-        Azimuth samples for the averaging.
+        Azimuth samples for the averaging; default ``max(16, 4 N)``. The hover
+        integrands ``T^T X T`` hold harmonics of the azimuth up to ``N + 1`` (``T``'s up
+        to ``(N - 1) / 2``, the blade matrices' up to 2), so this mean is exact to
+        rounding and the periodicity report sees every harmonic present unaliased.
     name : str
         Component name.
 
@@ -292,9 +295,11 @@ def hub_load_system(rotor: Structure, hub_node: str = "hub", name: str | None = 
 
 
 def _psi_samples(n_blades: int, n_psi: int | None) -> np.ndarray:
-    """The azimuths :func:`~masst.parts.rotor.mbc.average_multiblade` samples."""
+    """The azimuths the rotor is averaged over: ``n_psi`` of them, default ``max(16, 4 N)``."""
     if n_psi is None:
-        n_psi = max(64, 8 * n_blades)
+        # exact for the hover integrands (harmonics <= N + 1) with the report unaliased
+        # (n_psi > 2 (N + 1)); more samples only repeat the same mean at more cost
+        n_psi = max(16, 4 * n_blades)
     if isinstance(n_psi, bool) or not isinstance(n_psi, (int, np.integer)) or n_psi < 4:
         raise ValidationError(f"average_multiblade: n_psi must be an integer >= 4, found {n_psi!r}")
     return 2.0 * np.pi * np.arange(n_psi) / n_psi
@@ -369,4 +374,4 @@ def _averaged_per_azimuth(blade, *, n_blades, omega, lock, cd0, lift_slope, delt
 
     return average_multiblade(part(0), part(1), part(2), n_blades=n_blades, omega=omega,
                               n_per_blade=per_blade, n_fixed=6, B=part(3), inputs_per_blade=0,
-                              n_psi=n_psi)
+                              n_psi=_psi_samples(n_blades, n_psi).size)
