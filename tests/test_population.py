@@ -208,6 +208,30 @@ def test_report_loop_figures_with_and_without_kept_loops(plant):
     assert not pickle.loads(pickle.dumps(st)).has_loops
 
 
+def test_prefetched_loop_figures_are_the_same_and_let_the_blas_limit_go(plant):
+    """The report starts the loop figures' data on a background thread (prefetch) while
+    it draws the other sections: the same figures byte for byte, and the one-thread BLAS
+    limit it holds meanwhile is released once they are collected."""
+    import os
+
+    from threadpoolctl import threadpool_info
+
+    from masst.analyses import stability as analysis
+
+    def blas_threads():
+        return [lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"]
+
+    pilots = {"a": lag_pilot(0.1), "b": lag_pilot(0.2)}
+    st = population_study(plant, pilots, [0.5, 2.0], library=False, acceleration="az")
+    row = analysis.LoopAssessment("bounce", "theta_0", "az", st, plant, pilots)
+    direct = analysis.loop_figures([row])
+    before = blas_threads()
+    analysis.prefetch([row])
+    assert row in analysis._PREFETCHED or (os.cpu_count() or 1) < 2
+    assert analysis.loop_figures([row]) == direct
+    assert row not in analysis._PREFETCHED and blas_threads() == before
+
+
 def _counting_eigvals(monkeypatch):
     """Count the closed-loop eigenvalue problems of the critical-gain checks."""
     import sys

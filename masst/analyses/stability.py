@@ -7,6 +7,7 @@ Each loop closes the assembled model from its ``control`` input to its
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import weakref
@@ -197,7 +198,7 @@ def html(rows, asm) -> str:
     return "\n".join(parts)
 
 
-#: loop -> future of its :func:`_figure_data`, started by :func:`prefetch`
+#: loop -> (future of its :func:`_figure_data`, the BLAS limit held for it), by :func:`prefetch`
 _PREFETCHED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -210,10 +211,32 @@ def prefetch(rows) -> None:
         return
     from concurrent.futures import ThreadPoolExecutor
 
+    from ..core.blas import single_blas_thread
+
+    # the BLAS limit is set from this thread and held until the data are collected: an
+    # OpenBLAS limit set from another thread once this one has set one does not take
+    # (the worker's 120-state eigenvector problem then ran on two spinning OpenBLAS
+    # threads, 20 times its one-thread CPU time on a busy machine)
+    blas = contextlib.ExitStack()
+    blas.enter_context(single_blas_thread())
     pool = ThreadPoolExecutor(1, thread_name_prefix="masst-loop-figures")
     for r in todo:
-        _PREFETCHED[r] = pool.submit(_figure_data, r)
+        _PREFETCHED[r] = (pool.submit(_figure_data, r), blas)
     pool.shutdown(wait=False)
+
+
+def _collect(r: LoopAssessment):
+    """:func:`_figure_data` of ``r``, from :func:`prefetch` where it was started there (the
+    BLAS limit it holds is let go with the last of its loops)."""
+    hit = _PREFETCHED.pop(r, None)
+    if hit is None:
+        return _figure_data(r)
+    future, blas = hit
+    try:
+        return future.result()
+    finally:
+        if not any(b is blas for _, b in _PREFETCHED.values()):
+            blas.close()
 
 
 def _figure_data(r: LoopAssessment):
@@ -261,9 +284,7 @@ def loop_figures(rows) -> list[tuple[bytes, str]]:
     for r in rows:
         if r.plant is None or not r.pilots:
             continue
-        future = _PREFETCHED.pop(r, None)
-        g0, first, crit, marks, curves, locus = (future.result() if future is not None
-                                                 else _figure_data(r))
+        g0, first, crit, marks, curves, locus = _collect(r)
         fig, ax = plots.figure(7.0, 4.8)
         plot_nyquist_curves({n.split("/", 1)[-1]: v for n, v in curves.items()}, ax)
         ax.set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",
