@@ -478,3 +478,46 @@ def shared_solve_bound(system, s, row_a: int, row_b: int, weight: float = 1.0,
     X = np.abs(np.linalg.solve(s * np.eye(n) - A, B[:, col])) if n else np.zeros(0)
     mag = C[row_a] @ X + D[row_a, col] + abs(weight) * (C[row_b] @ X + D[row_b, col])
     return gamma(n + 3) * mag * (1 + 1e-6)
+
+
+def componentwise_transfer_bound(system, s, data_rel: float = 0.0) -> np.ndarray:
+    """Entrywise bound on ``System.evaluate(s)``: the balanced ``M = sI - A`` factored by
+    LU with partial pivoting (``lu_factor``), ``X = M^-1 B`` by ``lu_solve``, ``C X + D``.
+
+    The computed ``X`` solves ``(M + dM) X = B`` exactly with ``|dM| <= gamma_3n |L| |U|``
+    (Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., SIAM 2002, Thm 9.4;
+    constants doubled for complex arithmetic, section 3.6), plus the rounding of forming
+    ``sI - A`` (eps ``|M|``), so ``|C dX| <= |C M^-1| |dM| |X|``; the product ``C X`` adds
+    ``gamma_2n |C| |X|`` and ``D`` an eps of the sum. Unlike :func:`transfer_bound` no norm
+    of ``A`` enters: stiff states far from the path to the output cost nothing. The same
+    factorization is formed here (same matrix, same LAPACK routine); ``|C M^-1|`` comes from
+    a solve (a magnitude: 1 % spare). ``data_rel`` bounds the relative rounding of each
+    entry of ``A, B, C, D`` themselves (forming the realization), carried the same way.
+    Returns (p, m).
+    """
+    import scipy.linalg
+
+    A = np.asarray(system.A, dtype=float)
+    n = A.shape[0]
+    D = np.asarray(system.D, dtype=float)
+    if n == 0:
+        return np.zeros(D.shape)
+    _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    Ab = A * scale[None, :] / scale[:, None]
+    Bb = np.asarray(system.B, dtype=float) / scale[:, None]
+    Cb = np.asarray(system.C, dtype=float) * scale[None, :]
+    M = s * np.eye(n) - Ab
+    lu, piv = scipy.linalg.lu_factor(M, check_finite=False)
+    L = np.tril(lu, -1) + np.eye(n)
+    U = np.triu(lu)
+    perm = np.arange(n)
+    for i, p in enumerate(piv):          # row interchanges: M[perm] = L U
+        perm[i], perm[p] = perm[p], perm[i]
+    LU_abs = np.empty((n, n))
+    LU_abs[perm] = np.abs(L) @ np.abs(U)
+    dM = gamma(6 * n) * LU_abs + EPS * np.abs(M) + data_rel * np.abs(Ab)
+    X = scipy.linalg.lu_solve((lu, piv), Bb.astype(complex))
+    CM = np.abs(np.linalg.solve(M.T, Cb.T).T)
+    G = Cb @ X + D
+    return (1.01 * (CM @ dM @ np.abs(X) + (gamma(4 * n) + data_rel) * np.abs(Cb) @ np.abs(X)
+                    + data_rel * CM @ np.abs(Bb)) + data_rel * np.abs(D) + EPS * np.abs(G))

@@ -50,15 +50,31 @@ def by_hand(w):
     links += [(i + 1, i + 2, k, c) for i, (_, k, c) in enumerate(BODY, start=1)]
     links += [(0, 7, FOOT[1], FOOT[2]), (7, 8, CALF[1], CALF[2]), (8, 2, THIGH[1], THIGH[2])]
     Z = np.diag(-w ** 2 * np.array(masses, dtype=complex))
+    Z_abs = np.abs(Z)                         # the magnitudes each entry is summed from
     for a, b, k, c in links:
         z = k + 1j * w * c
         Z[a, a] += z
         Z[b, b] += z
         Z[a, b] -= z
         Z[b, a] -= z
+        for i, j in ((a, a), (b, b), (a, b), (b, a)):
+            Z_abs[i, j] += abs(z)
     F = np.zeros(9)
     F[0] = 1.0
-    return -w ** 2 * np.linalg.solve(Z, F)
+    acc = -w ** 2 * np.linalg.solve(Z, F)
+    # componentwise (Skeel) bound of the LU solve (Higham 2002, Thm 9.4; complex: gamma_6n)
+    # plus the assembly's rounding (a few sums of complex terms: gamma_8 of their magnitudes)
+    lu, piv = scipy.linalg.lu_factor(Z)
+    LU = np.abs(np.tril(lu, -1) + np.eye(9)) @ np.abs(np.triu(lu))
+    perm = np.arange(9)
+    for i, p in enumerate(piv):
+        perm[i], perm[p] = perm[p], perm[i]
+    LU_rows = np.empty_like(LU)
+    LU_rows[perm] = LU
+    dZ = eb.gamma(54) * LU_rows + eb.gamma(8) * Z_abs
+    d_acc = 1.01 * w ** 2 * np.abs(np.linalg.inv(Z)) @ dZ @ np.abs(acc / w ** 2) \
+        + eb.gamma(2) * np.abs(acc)
+    return acc, d_acc
 
 
 def mayo_meso(s):
@@ -90,28 +106,33 @@ def test_rigid_floor_equals_hand_assembly():
     assert sys.inputs == ("F",)
     for f in FREQ:
         w, s = 2 * np.pi * f, 2j * np.pi * f
-        acc = by_hand(w)
-        # dense solves of a stiff (legs) model both ways: empirical 1e-9 relative (not
-        # derived: the normwise solve bound is 3e-6 ... 3e-9 relative, 1e6 above the measured
-        # 1e-14 ... 1e-15; a componentwise bound of the state-space solve is needed)
-        assert response(sys, f, "seat_az") == pytest.approx(acc[2], rel=1e-9)
-        assert response(sys, f, "floor_az") == pytest.approx(acc[0], rel=1e-9)
-        assert response(sys, f, "seat_frame_az") == pytest.approx(acc[1], rel=1e-9)
-        assert response(sys, f, "head_az") == pytest.approx(acc[6], rel=1e-9)
-        assert response(sys, f, "upper_torso_az") == pytest.approx(acc[5], rel=1e-9)
-        assert response(sys, f, "pelvis_az") == pytest.approx(acc[3], rel=1e-9)
-        assert response(sys, f, "foot_az") == pytest.approx(acc[7], rel=1e-9)
+        acc, d_acc = by_hand(w)
+        # both sides' componentwise solve bounds: masst's LU of the balanced sI - A with each
+        # entry of the realization a few roundings from the published numbers (gamma_16),
+        # and the hand assembly's (by_hand); normwise bounds would be 1e4 looser (stiff legs)
+        d_sys = eb.componentwise_transfer_bound(sys, s, data_rel=eb.gamma(16))[:, 0]
+
+        def check(name, want, d_want, f=f, d_sys=d_sys):
+            eb.assert_within(response(sys, f, name), want,
+                             d_sys[sys.output_index(name)[0]] + d_want, name)
+
+        for name, k in (("seat_az", 2), ("floor_az", 0), ("seat_frame_az", 1), ("head_az", 6),
+                        ("upper_torso_az", 5), ("pelvis_az", 3), ("foot_az", 7)):
+            check(name, acc[k], d_acc[k])
         # the hands on the grips of levers hinged at the seat node, moved by Mayo's
         # rotation form driven by the floor: collective grip = floor + (H - 1) floor; the
         # cyclic rotates fore-aft and sideways only, so vertically its grip is the floor
-        assert response(sys, f, "hand_col_az") == pytest.approx(mayo_meso(s) * acc[0], rel=1e-9)
-        assert response(sys, f, "hand_cyc_az") == pytest.approx(acc[0], rel=1e-9)
+        H = mayo_meso(s)
+        check("hand_col_az", H * acc[0], abs(H) * d_acc[0] + eb.formula_error(H * acc[0], 16))
+        check("hand_cyc_az", acc[0], d_acc[0])
+        E = eye(s)
+        check("eye_az", E * acc[6], abs(E) * d_acc[6] + eb.formula_error(E * acc[6], 32))
+        # seed 004 Eq. 29 with L = 0.35 m (H - 1 cancels: eps |H| more)
+        rot = (H - 1) / s ** 2 / 0.35 * acc[0]
+        check("collective_rot", rot, abs(rot) * (d_acc[0] / abs(acc[0]) + 24 * eb.EPS
+                                                 + eb.EPS * abs(H) / abs(H - 1)))
         # vertically the cyclic grip is the floor: equal output rows of the same solve
         assert_same_row(sys, f, "hand_cyc_az", "floor_az")
-        assert response(sys, f, "eye_az") == pytest.approx(eye(s) * acc[6], rel=1e-9)
-        # seed 004 Eq. 29 with L = 0.35 m
-        rot = (mayo_meso(s) - 1) / s ** 2 / 0.35 * acc[0]
-        assert response(sys, f, "collective_rot") == pytest.approx(rot, rel=1e-9)
 
 
 def test_outputs_and_omissions_on_a_vertical_floor():
@@ -137,9 +158,12 @@ def test_three_axis_floor_horizontal_components():
         assert response(sys, f, "hand_col_ax", 0) == ax
         assert response(sys, f, "hand_col_ay", 1) == ax
         # the cyclic's two rotations give Mayo's H on the horizontal floor acceleration:
-        # empirical 1e-10 (not derived: the normwise bound carries the stiff legs' |A|)
-        assert response(sys, f, "hand_cyc_ax", 0) == pytest.approx(mayo_meso(s) * ax, rel=1e-10)
-        assert response(sys, f, "hand_cyc_ay", 1) == pytest.approx(mayo_meso(s) * ax, rel=1e-10)
+        # the componentwise solve bound (realization entries gamma_16) plus the formula's
+        H = mayo_meso(s)
+        d = eb.componentwise_transfer_bound(sys, s, data_rel=eb.gamma(16))
+        for name, inp in (("hand_cyc_ax", 0), ("hand_cyc_ay", 1)):
+            eb.assert_within(response(sys, f, name, inp), H * ax,
+                             d[sys.output_index(name)[0], inp] + eb.formula_error(H * ax, 16), name)
         for grip in ("col", "cyc"):       # vertical force, horizontal grip: a structural zero
             assert response(sys, f, f"hand_{grip}_ax", 2) == 0
         assert response(sys, f, "foot_ax", 0) == ax
@@ -156,9 +180,17 @@ def test_inceptor_node():
                       outputs={"col_az": "col.z:acc"})
     for f in FREQ:
         s = 2j * np.pi * f
-        want = response(sys, f, "col_az") + (mayo_meso(s) - 1) * response(sys, f, "floor_az")
-        # empirical 1e-10 (not derived: normwise solve bounds of the stiff model, as above)
-        assert response(sys, f, "hand_col_az") == pytest.approx(want, rel=1e-10)
+        H = mayo_meso(s)
+        want = response(sys, f, "col_az") + (H - 1) * response(sys, f, "floor_az")
+        # each output within the componentwise solve bound (realization entries gamma_16),
+        # carried through the relation, plus its own rounding
+        d = eb.componentwise_transfer_bound(sys, s, data_rel=eb.gamma(16))[:, 0]
+        i = {n: sys.output_index(n)[0] for n in ("col_az", "floor_az", "hand_col_az")}
+        eb.assert_within(response(sys, f, "hand_col_az"), want,
+                         d[i["hand_col_az"]] + d[i["col_az"]] + abs(H - 1) * d[i["floor_az"]]
+                         + 24 * eb.EPS * (abs(response(sys, f, "col_az"))
+                                          + abs(H) * abs(response(sys, f, "floor_az"))),
+                         "a_col + (H - 1) a_drive")
         # the cyclic has no node: hinged at the seat node, vertically it is the floor (equal
         # output rows of the same solve)
         assert_same_row(sys, f, "hand_cyc_az", "floor_az")
@@ -169,10 +201,15 @@ def test_inceptor_node():
 def test_arm_drive(drive, signal):
     sys = mount_pilot(rigid_floor(), PilotKit(arm_drive=drive))
     f = 4.0
-    # empirical 1e-10 (not derived: normwise solve bounds of the stiff model)
-    assert response(sys, f, "hand_col_az") == pytest.approx(
-        response(sys, f, "floor_az") + (mayo_meso(2j * np.pi * f) - 1) * response(sys, f, signal),
-        rel=1e-10)
+    s = 2j * np.pi * f
+    H = mayo_meso(s)
+    d = eb.componentwise_transfer_bound(sys, s, data_rel=eb.gamma(16))[:, 0]
+    i = {n: sys.output_index(n)[0] for n in ("floor_az", signal, "hand_col_az")}
+    a_floor, a_drive = response(sys, f, "floor_az"), response(sys, f, signal)
+    # componentwise solve bounds of the three outputs through the relation, plus its rounding
+    eb.assert_within(response(sys, f, "hand_col_az"), a_floor + (H - 1) * a_drive,
+                     d[i["hand_col_az"]] + d[i["floor_az"]] + abs(H - 1) * d[i[signal]]
+                     + 24 * eb.EPS * (abs(a_floor) + abs(H) * abs(a_drive)), "arm drive")
 
 
 def test_feet_options():
@@ -224,9 +261,16 @@ def test_other_blocks():
     assert_same_row(sys, f, "eye_az", "head_az", sys.input_index("seat.z:force")[0])
     seed001 = masst.library.get("bdft/seed001/NP-01/run1").evaluate(2j * np.pi * f)[0, 0]
     i = sys.input_index("seat.x:force")[0]
-    # empirical 1e-10 (not derived: normwise solve bounds of the stiff model)
-    assert response(sys, f, "cyclic_lon_rot", i) == pytest.approx(
-        seed001 * response(sys, f, "floor_ax", i), rel=1e-10)
+    # the kit's output (componentwise solve bound) against the library block's own
+    # evaluation (its solve bound) times the floor's (componentwise)
+    s = 2j * np.pi * f
+    d = eb.componentwise_transfer_bound(sys, s, data_rel=eb.gamma(16))
+    a_x = response(sys, f, "floor_ax", i)
+    d_block = float(eb.evaluate_bound(masst.library.get("bdft/seed001/NP-01/run1"), s)[0])
+    eb.assert_within(response(sys, f, "cyclic_lon_rot", i), seed001 * a_x,
+                     d[sys.output_index("cyclic_lon_rot")[0], i] + abs(seed001)
+                     * d[sys.output_index("floor_ax")[0], i] + d_block * abs(a_x)
+                     + 4 * eb.EPS * abs(seed001 * a_x), "seed 001 cyclic rotation")
 
 
 @pytest.mark.skipif(not REFERENCE_AIRFRAME_FILE.exists(), reason="reference airframe not built")
