@@ -30,7 +30,9 @@ Steps (the built-in reference helicopter, ``assemblies/reference_helicopter.yaml
 With ``--baseline REV`` the same measurements run on the source tree of git revision
 ``REV`` (extracted to a temporary folder), interleaved with the current tree, so that
 both are measured on the same machine at the same load: quote the ratios. The machine
-this was written on is shared (2 cores, several jobs), so absolute figures move.
+this was written on is shared (2 cores, several jobs), so absolute figures move. Both
+trees are byte-compiled first (as an installed package is), so the first-time rows and
+the whole processes do not include compiling the package's sources.
 
 Run: ``python benchmarks/pipeline.py [--baseline REV] [--repeat 5] [--cases 48]``.
 """
@@ -325,6 +327,12 @@ def main() -> None:
         if args.baseline:
             trees["base"] = _extract(args.baseline, tmp)
         trees["new"] = ROOT
+        for tree in trees.values():
+            # bytecode for both trees, as an installed package has it (pip compiles on
+            # install): with PYTHONDONTWRITEBYTECODE set every process would compile the
+            # modules it imports, a cost of the development set-up, not of the package
+            subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "masst")],
+                           check=True, capture_output=True)
         print(f"{platform.node()}: {os.cpu_count()} CPUs, load average "
               f"{os.getloadavg()[0]:.1f}; reference helicopter; "
               f"baseline {args.baseline or '-'}")
