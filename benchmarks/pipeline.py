@@ -16,13 +16,14 @@ Steps (the built-in reference helicopter, ``assemblies/reference_helicopter.yaml
   ``gvi_of_model with band``: the built model's GVI with the band, and ``operating band
   alone`` its difference to the nominal point;
 - ``stability``: the collective-bounce study (6 pilots x 4 gear ratios + 6 critical
-  gear ratios);
+  gear ratios), best of two, and its ``[CPU]`` time (all threads of the process);
 - ``batch``: cushion stiffness x seat damping x cushion damping cases, threads, 2
   workers, no stability (cases per minute, and the per-case wall time as a ratio to the
   bare sweep; the reference helicopter's pilot BDFT is now an option of its collective
   inceptor, not a component a study axis can swap);
 - ``report page (write_report)``: what ``masst report`` adds to the analyses it runs
-  (the page with its figures, the CSV and HDF5 files), on results already computed;
+  (the page with its figures, the CSV and HDF5 files), on results already computed, and
+  its ``[CPU]`` time;
 - whole processes: ``masst --help``, ``validate reference``, ``gvi reference``,
   ``stability reference``, ``report reference -o DIR``: wall time, and the processes'
   CPU time (user + system, ``[CPU]`` rows), which a loaded machine stretches less.
@@ -93,6 +94,13 @@ def _median_time(fn, repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def _timed(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of one call; the CPU time of every thread of this process."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def _run_study_fn():
@@ -173,8 +181,11 @@ def measure(repeat: int, cases: int) -> dict:
                                                      max(1, min(repeat, 3)))
         out["operating band alone"] = out["gvi_of_model with band"] - \
             out["gvi (nominal point)"]
-    out["stability"] = min(_median_time(lambda: analysis.stability_of_model(asm, model), 1)
-                           for _ in range(max(1, min(repeat, 2))))
+    runs = [_timed(lambda: analysis.stability_of_model(asm, model))
+            for _ in range(max(1, min(repeat, 2)))]
+    out["stability"] = min(w for w, _ in runs)
+    # the process's CPU time (all threads: the pilots run on two), less stretched by load
+    out["stability [CPU]"] = min(c for _, c in runs)
     if hasattr(analysis, "run_analyses"):
         # what masst report adds to the analyses: the page, its figures, CSV and HDF5
         from masst.report.html import write_report
@@ -183,8 +194,10 @@ def measure(repeat: int, cases: int) -> dict:
         tmp = Path(tempfile.mkdtemp(prefix="masst-pipeline-report-"))
         try:
             folders = iter(range(1000))
-            out["report page (write_report)"] = _median_time(
-                lambda: write_report(results, tmp / f"r{next(folders)}"), max(1, min(repeat, 3)))
+            runs = [_timed(lambda: write_report(results, tmp / f"r{next(folders)}"))
+                    for _ in range(max(1, min(repeat, 3)))]
+            out["report page (write_report)"] = statistics.median(w for w, _ in runs)
+            out["report page [CPU]"] = statistics.median(c for _, c in runs)
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
     if cases:
