@@ -183,14 +183,16 @@ def test_closed_loop_at_gear_ratio_is_interconnected_correctly():
         s = 2j * np.pi * f
         p, h = complex(P(s)), complex(H(s))
         ref = p * 0.7 / (1 - p * 0.7 * h)
-        # ours: the closed loop's solve bound; the reference: P's solve bound and H's Horner
+        # ours: the closed loop's componentwise solve bound (its realization's entries a few
+        # roundings each, gamma_16); the reference: P's solve bound and H's Horner
         # bound through a / (1 - a h), a = 0.7 p (first order), plus its few roundings
         dp, dh = float(_ss_bound(P, s)[0]), _tf_bound(H, s)
         q = 1 - 0.7 * p * h
         d_ref = (0.7 * dp / abs(q) + abs(0.7 * p) * 0.7 * (dp * abs(h) + abs(p) * dh) / abs(q) ** 2
                  + float(eb.formula_error(ref, 8)))
         eb.assert_within(pvs.closed_loop.evaluate(s)[0, 0], ref,
-                         float(eb.evaluate_bound(pvs.closed_loop, s)[0]) + d_ref, "H_CL")
+                         eb.componentwise_transfer_bound(pvs.closed_loop, s, eb.gamma(16))[0, 0]
+                         + d_ref, "H_CL")
     m = margins(pvs.loop)
     assert m.stable and m.gain_margin > 1
 
@@ -263,8 +265,9 @@ def test_study_through_the_collective_lever_keeps_the_critical_gear_ratios(key):
     # the lever adds kinematics: the grip moves with the hub plus L theta''
     s = 2j * np.pi * 2.5
     h = model.evaluate(s)
-    # each entry within the model's solve bound, carried through the kinematic relation
-    d_h = float(eb.evaluate_bound(model, s)[0])
+    # each entry within the model's componentwise solve bound (realization entries gamma_16),
+    # carried through the kinematic relation
+    d_h = eb.componentwise_transfer_bound(model, s, eb.gamma(16))[:, 0]
     want = h[2, 0] + 0.35 * s * s * h[0, 0]
-    eb.assert_within(h[1, 0], want, d_h * (2 + 0.35 * abs(s) ** 2)
+    eb.assert_within(h[1, 0], want, d_h[1] + d_h[2] + 0.35 * abs(s) ** 2 * d_h[0]
                      + 4 * eb.EPS * (abs(h[2, 0]) + abs(0.35 * s * s * h[0, 0])), "grip = hub + L rot''")
