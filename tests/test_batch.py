@@ -272,6 +272,29 @@ def test_failures_recorded_stability_and_case_reports(tmp_path):
     assert res.failed == (bad.id,) and sorted(res.skipped) == sorted(c.id for c in study.cases[:2])
 
 
+def test_write_case_returns_what_its_file_reads(tmp_path):
+    # the summary of a run takes these records instead of opening the files it wrote
+    import dataclasses
+
+    from masst.analyses import run_analyses
+    from masst.batch.runner import stability_rows
+
+    f = tmp_path / "s.yaml"
+    f.write_text(SMALL_STUDY.format(assembly=DATA / "small.yaml"))
+    study = load_study(f)
+    case = study.cases[0]
+    asm = study.case_assembly(case)
+    results = run_analyses(asm, dict(case.parameters))
+    rows, note = stability_rows(asm, results.model, results["stability"])
+    assert rows and note == "computed"
+    path = tmp_path / f"{case.id}.h5"
+    rec = case_store.write_case(path, study=study, case=case, run=results["gvi"],
+                                stability_rows=rows, stability_note=note)
+    back = case_store.read_valid_case(path, case.id, study.fingerprint)
+    assert repr(dataclasses.asdict(rec)) == repr(dataclasses.asdict(back))
+    assert rec.stability == rows and rec.labels == dict(case.labels)
+
+
 def test_resume_recomputes_corrupted_and_stale_files_only(tmp_path):
     f = tmp_path / "s.yaml"
     f.write_text(SMALL_STUDY.format(assembly=DATA / "small.yaml").replace(

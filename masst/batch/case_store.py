@@ -132,8 +132,13 @@ def _str(values) -> np.ndarray:
     return np.array([str(v) for v in values], dtype=h5py.string_dtype("utf-8"))
 
 
-def write_case(path: Path, *, study, case, run, stability_rows=(), stability_note="") -> None:
-    """Write one case's results atomically, sealed (see the module's layout)."""
+def write_case(path: Path, *, study, case, run, stability_rows=(),
+               stability_note="") -> CaseRecord:
+    """Write one case's results atomically, sealed (see the module's layout).
+
+    Returns what :func:`read_case` will read from the file (read from the image
+    before it is written: the summary of this run need not open the file again).
+    """
     from ..io.h5safe import write_h5
 
     res, nb = run.gvi, run.nb_rev
@@ -182,6 +187,8 @@ def write_case(path: Path, *, study, case, run, stability_rows=(), stability_not
             for key in _STAB_FIELDS:
                 g[key] = np.array([getattr(r, key) for r in stability_rows], dtype=float)
         a["complete"] = True  # last: a file without it was not written by this function
+        record = _record(f)
+    return record
 
 
 def case_valid(path: Path, case_id: str, fingerprint: str) -> bool:

@@ -6,7 +6,8 @@ soon as they exist (``DIR/cases/<id>.h5``, atomically; a failure goes to
 is present and valid is done: ``--resume`` computes only the others, so a
 killed study goes on where it stopped. The summary (``summary.h5``,
 ``summary.csv``, ``failures.csv``, ``index.html`` with the best and worst
-cases' full reports) is rebuilt from the case files at the end of every run.
+cases' full reports) is rebuilt from the case files at the end of every run (those this
+run wrote as their writer read them back from the files' images).
 
 Folder layout
 -------------
@@ -38,7 +39,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -189,7 +190,9 @@ def run_study(study: Study, out_dir, *, resume: bool = False, scheduler: str | N
                 skipped += (cid,)
         from .summary import collect, write_index, write_tables
 
-        summary = collect(study, out)
+        # the case files this run wrote, as write_case read them back from their images
+        records = {cid: rec for res in done for cid, rec in res.records.items()}
+        summary = collect(study, out, records)
         write_tables(summary, out)
         index = write_index(study, summary, out, kept=kept.get) if report else None
     return BatchResult(out, len(study.cases), computed, skipped, failed,
@@ -314,10 +317,14 @@ class ChunkResult:
         The best and the worst case the task computed (when the study writes their
         reports): the summary renders them from these results, in whichever thread,
         process or machine computed them, without building or sweeping them again.
+    records : dict
+        Case id -> :class:`~masst.batch.case_store.CaseRecord` of each case file the
+        task wrote (the summary's numbers, as read from the file's image).
     """
 
     statuses: list[tuple[str, str]]
     kept: tuple = ()
+    records: dict = field(default_factory=dict)
 
 
 def run_chunk(job: _Job, case_ids: Sequence[str]) -> ChunkResult:
@@ -331,6 +338,7 @@ def run_chunk(job: _Job, case_ids: Sequence[str]) -> ChunkResult:
     cases_dir = out / "cases"
     study = job.study
     status: dict[str, str] = {}
+    records: dict = {}
     kept = _Kept(study.rank_by) if job.keep else None
     with _thread_limits(job), cs.case_locks(out / _CASE_LOCKS, case_ids):
         todo = []
@@ -340,9 +348,9 @@ def run_chunk(job: _Job, case_ids: Sequence[str]) -> ChunkResult:
                 status[cid] = "skipped"  # finished meanwhile (e.g. by a killed run's worker)
             else:
                 todo.append(study.case(cid))
-        _compute(job, todo, status, kept)
+        _compute(job, todo, status, kept, records)
     return ChunkResult([(cid, status.get(cid, "cancelled")) for cid in case_ids],
-                       kept.cases() if kept is not None else ())
+                       kept.cases() if kept is not None else (), records)
 
 
 @contextlib.contextmanager
@@ -370,7 +378,8 @@ def _thread_limits(job: _Job):
         numba.set_num_threads(previous)
 
 
-def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None) -> None:
+def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None,
+             records: dict | None = None) -> None:
     from ..analyses import gvi_sweep
     from ..analyses.registry import run_analyses
 
@@ -434,8 +443,8 @@ def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None) -> None:
                         # study's; kept on disk for the summary of a resumed study
                         cs.save_kept(cs.kept_path(out / "cases", c.id), study=study, case=c,
                                      model=model, results=results.results)
-                    cs.write_case(out / "cases" / f"{c.id}.h5", study=study, case=c, run=run,
-                                  stability_rows=rows, stability_note=note)
+                    record = cs.write_case(out / "cases" / f"{c.id}.h5", study=study, case=c,
+                                           run=run, stability_rows=rows, stability_note=note)
                 except Exception as exc:  # recorded per case; the study goes on
                     fail(c, exc)
                     continue
@@ -444,6 +453,8 @@ def _compute(job: _Job, cases, status: dict, kept: _Kept | None = None) -> None:
                 cs.log_event(log, "done", c.id,
                              seconds=f"{time.perf_counter() - t_start[c.id]:.4f}")
                 status[c.id] = "done"
+                if records is not None:
+                    records[c.id] = record
 
 
 def _prepared(study):

@@ -1,7 +1,9 @@
 """Summary of a batch study: ``summary.h5``, ``summary.csv``, ``failures.csv``, ``index.html``.
 
 Everything is read back from the case files (:mod:`masst.batch.case_store`),
-so the summary of a resumed study is the same as that of an uninterrupted one.
+so the summary of a resumed study is the same as that of an uninterrupted one; the
+files the run itself wrote come as the records their writer read from their images
+(the files' contents, without opening them again).
 
 Glossary
 --------
@@ -77,8 +79,14 @@ class StudySummary:
         return done[np.argsort(col[done], kind="stable")]
 
 
-def collect(study, out_dir) -> StudySummary:
-    """Read every case's file (or error record) of ``study`` in ``out_dir``."""
+def collect(study, out_dir, records=None) -> StudySummary:
+    """Read every case's file (or error record) of ``study`` in ``out_dir``.
+
+    ``records``: case id -> :class:`~masst.batch.case_store.CaseRecord` of the case files
+    this run wrote (what :func:`~masst.batch.case_store.write_case` returned: the files'
+    contents), which are then not opened again.
+    """
+    records = records or {}
     cases_dir = Path(out_dir) / "cases"
     n = len(study.cases)
     metric = np.full((n, len(METRICS)), np.nan)
@@ -87,7 +95,10 @@ def collect(study, out_dir) -> StudySummary:
     units = ""
     for i, case in enumerate(study.cases):
         path = cases_dir / f"{case.id}.h5"
-        if (rec := cs.read_valid_case(path, case.id, study.fingerprint)) is not None:
+        rec = records.get(case.id)
+        if rec is None:
+            rec = cs.read_valid_case(path, case.id, study.fingerprint)
+        if rec is not None:
             metric[i] = [rec.metric.get(m, np.nan) for m in METRICS]
             peaks[i] = [rec.peaks.get(m, np.nan) for m in METRICS]
             stab[case.id] = rec.stability
