@@ -220,6 +220,26 @@ def test_g8_temporaries_of_killed_writers_are_removed_by_the_next_write(tmp_path
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out.h5", other_host.name])
 
 
+def test_g8_a_writer_of_many_files_may_clean_once_instead_of_per_file(tmp_path):
+    # a batch study cleans its cases' temporaries once per task: its per-file writes skip
+    # the listing (which would make a study's writes quadratic in its number of cases)
+    from masst.io import atomic
+    from masst.io.h5safe import write_h5
+
+    dead = os.fork()
+    if dead == 0:  # pragma: no cover - a writer that exits at once
+        os._exit(0)
+    os.waitpid(dead, 0)
+    stale = tmp_path / f".out.h5.{atomic._HOST}-{dead}.abc123.h5"
+    stale.write_bytes(b"half")
+    with write_h5(tmp_path / "out.h5", clean_stale=False) as f:
+        f["x"] = [1.0]
+    assert stale.exists()
+    with write_h5(tmp_path / "out.h5") as f:
+        f["x"] = [2.0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.h5"]
+
+
 # -- G9 determinism ----------------------------------------------------------------------------
 def test_g9_repeated_calls_give_bitwise_identical_results():
     rng = np.random.default_rng(5)

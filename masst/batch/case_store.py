@@ -143,8 +143,9 @@ def write_case(path: Path, *, study, case, run, stability_rows=(),
 
     res, nb = run.gvi, run.nb_rev
     fr = run.response
-    # built in memory and sealed: a full disk fails the write, never libhdf5's flush
-    with write_h5(path) as f:
+    # built in memory and sealed: a full disk fails the write, never libhdf5's flush;
+    # the task cleaned its cases' stale temporaries once (remove_stale)
+    with write_h5(path, clean_stale=False) as f:
         a = f.attrs
         a["format"], a["format_version"] = FORMAT, FORMAT_VERSION
         a["case_id"], a["study"], a["assembly"] = case.id, study.name, study.assembly.name

@@ -125,8 +125,14 @@ def _with_target(exc: OSError, path: Path, tmp: Path | None = None) -> OSError:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike, suffix: str = ""):
+def atomic_path(path: str | os.PathLike, suffix: str = "", *, clean_stale: bool = True):
     """Yield a temporary path beside ``path``; rename it to ``path`` on success.
+
+    Temporaries of ``path`` left by killed writers are removed first
+    (:func:`remove_stale_temporaries`, one listing of the folder) unless
+    ``clean_stale`` is False: a writer of many files into one folder (a batch
+    study's case files) cleans them once for all its files, since a listing
+    per file would make the study's writes quadratic in its size.
 
     On any exception the temporary file is removed and ``path`` is untouched;
     an ``OSError`` is re-raised (same class and errno) with a message naming
@@ -146,7 +152,8 @@ def atomic_path(path: str | os.PathLike, suffix: str = ""):
         raise IsADirectoryError(errno.EISDIR, f"cannot write {str(path)!r}: it is an existing "
                                 f"folder; give a file name")
     folder = _folder_of(path)
-    remove_stale_temporaries(folder, path.name)
+    if clean_stale:
+        remove_stale_temporaries(folder, path.name)
     try:
         fd, tmp = tempfile.mkstemp(prefix=_prefix(path.name), suffix=suffix or ".tmp",
                                    dir=folder)

@@ -131,7 +131,7 @@ def _seal_block(image) -> bytes:
 
 
 @contextlib.contextmanager
-def write_h5(path: str | os.PathLike, suffix: str = ".h5"):
+def write_h5(path: str | os.PathLike, suffix: str = ".h5", *, clean_stale: bool = True):
     """Yield an ``h5py.File`` to fill; on success it is sealed and written to ``path``.
 
     The file is built in memory (HDF5 "core" driver) and written with one plain
@@ -140,7 +140,8 @@ def write_h5(path: str | os.PathLike, suffix: str = ".h5"):
     removed and a previous ``path`` stays as it was. libhdf5 itself never meets
     a disk error: after a failed flush it keeps the file open, retries at every
     garbage collection and crashed the interpreter at exit (h5py 3.16).
-    Memory use is the size of the file.
+    Memory use is the size of the file. ``clean_stale`` is
+    :func:`~masst.io.atomic.atomic_path`'s.
 
     Examples
     --------
@@ -164,7 +165,7 @@ def write_h5(path: str | os.PathLike, suffix: str = ".h5"):
     finally:
         f.close()
     image[:USERBLOCK_SIZE] = _seal_block(image)
-    with atomic_path(path, suffix) as tmp, open(tmp, "wb") as fh:
+    with atomic_path(path, suffix, clean_stale=clean_stale) as tmp, open(tmp, "wb") as fh:
         fh.write(image)
 
 
