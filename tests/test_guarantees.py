@@ -205,13 +205,19 @@ def test_g8_outputs_appear_complete_or_not_at_all(tmp_path):
     assert os.stat(target).st_mode & 0o777 == mode  # umask permissions, not mkstemp's 0600
 
 
-def test_g8_temporaries_of_killed_writers_are_removed_by_the_next_write(tmp_path):
-    from masst.io import atomic
-
+def _dead_pid() -> int:
+    """The process id of a writer that has exited (a child that exits at once)."""
     dead = os.fork()
     if dead == 0:  # pragma: no cover - a writer that exits at once
         os._exit(0)
     os.waitpid(dead, 0)
+    return dead
+
+
+def test_g8_temporaries_of_killed_writers_are_removed_by_the_next_write(tmp_path):
+    from masst.io import atomic
+
+    dead = _dead_pid()
     stale = tmp_path / f".out.h5.{atomic._HOST}-{dead}.abc123.h5"
     stale.write_bytes(b"half")
     other_host = tmp_path / f".out.h5.00000000-{dead}.abc123.h5"  # not ours to judge
@@ -226,10 +232,7 @@ def test_g8_a_writer_of_many_files_may_clean_once_instead_of_per_file(tmp_path):
     from masst.io import atomic
     from masst.io.h5safe import write_h5
 
-    dead = os.fork()
-    if dead == 0:  # pragma: no cover - a writer that exits at once
-        os._exit(0)
-    os.waitpid(dead, 0)
+    dead = _dead_pid()
     stale = tmp_path / f".out.h5.{atomic._HOST}-{dead}.abc123.h5"
     stale.write_bytes(b"half")
     with write_h5(tmp_path / "out.h5", clean_stale=False) as f:
