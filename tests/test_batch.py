@@ -74,8 +74,11 @@ def test_threads_cluster_and_one_by_one_are_identical(study100, threads_run, tmp
     # a dask.distributed LocalCluster started here (in-process workers: no process start-up
     # cost; the scheduler, graph and transport are those of any cluster), other chunking
     out_b = tmp_path / "cluster"
+    # the scheduler's HTTP server on a free port: with dashboard_address=None it takes
+    # 8787, and a dashboard already there (another cluster, a notebook) fails the start
+    # ("Port 8787 is already in use", a warning the suite turns into an error)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                      dashboard_address=None) as cluster:
+                      dashboard_address=":0") as cluster:
         res_b = run_study(study100, out_b, scheduler=cluster.scheduler_address, chunk_size=3)
     assert len(res_b.computed) == 100 and res_b.scheduler.startswith("inproc://")
     for c in study100.cases:
