@@ -121,17 +121,16 @@ def test_rigid_flap_mode_reproduces_the_rigid_blade():
 def _hinged_pencil(flap_stiffness, n_elements=24):
     """The hinged, offset-free blade's free-DOF pencil assembled from the library's element
     (for its norms only: the bound below needs |K|, |M^-1| and kappa(M))."""
-    from masst.parts.rotor.elastic_blade import _beam_element
+    from masst.parts.rotor.elastic_blade import _beam_elements
 
     xs = np.linspace(0.0, R, n_elements + 1)
     n = 2 * xs.size
     K, M = np.zeros((n, n)), np.zeros((n, n))
+    ke, me = _beam_elements(xs, flap_stiffness, M_L,
+                            lambda x: 0.5 * M_L * OMEGA ** 2 * (R ** 2 - x ** 2))
     for i in range(n_elements):
-        ke, me = _beam_element(xs[i + 1] - xs[i], flap_stiffness, M_L, xs[i],
-                               lambda x: 0.5 * M_L * OMEGA ** 2 * (R ** 2 - x ** 2))
-        ix = np.ix_(range(2 * i, 2 * i + 4), range(2 * i, 2 * i + 4))
-        K[ix] += ke
-        M[ix] += me
+        K[2 * i:2 * i + 4, 2 * i:2 * i + 4] += ke[i]
+        M[2 * i:2 * i + 4, 2 * i:2 * i + 4] += me[i]
     return K[1:, 1:], M[1:, 1:]
 
 

@@ -95,10 +95,28 @@ def test_errors_are_those_of_the_per_azimuth_rotor():
                            n_per_blade=1, n_fixed=6)
 
 
+def _beam_element(L, EI, m, x_a, tension):
+    """One Hermite flap element from ``x_a`` written out (the library builds the stack at
+    once): bending, consistent mass, geometric stiffness of ``tension(x)`` (4-point Gauss)."""
+    k = EI / L ** 3 * np.array([[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+                                [-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
+    mm = m * L / 420 * np.array([[156, 22 * L, 54, -13 * L], [22 * L, 4 * L * L, 13 * L, -3 * L * L],
+                                 [54, 13 * L, 156, -22 * L], [-13 * L, -3 * L * L, -22 * L, 4 * L * L]])
+    g, wq = np.polynomial.legendre.leggauss(4)
+    kg = np.zeros((4, 4))
+    for gi, wi in zip(g, wq, strict=True):
+        s = 0.5 * (gi + 1)
+        T = tension(x_a + s * L)
+        dN = np.array([(-6 * s + 6 * s * s) / L, 1 - 4 * s + 3 * s * s,
+                       (6 * s - 6 * s * s) / L, -2 * s + 3 * s * s])
+        kg += 0.5 * wi * L * T * np.outer(dN, dN)
+    return k + kg, mm
+
+
 @pytest.mark.parametrize("hinge, radius, n_elements", [(0.25, 6.0, 24), (0.0, 7.3, 24),
                                                        (0.3, 5.1, 7)])
 def test_beam_elements_at_once_are_the_element_one_at_a_time(hinge, radius, n_elements):
-    from masst.parts.rotor.elastic_blade import _beam_element, _beam_elements
+    from masst.parts.rotor.elastic_blade import _beam_elements
 
     m, EI, omega = 40.0 / (radius - hinge), 5e4, OMEGA
     xs = np.linspace(hinge, radius, n_elements + 1)

@@ -198,30 +198,13 @@ class ElasticBlade:
         return result
 
 
-def _beam_element(L, EI, m, x_a, tension):
-    """Hermite flap element from ``x_a``: bending, consistent mass, geometric stiffness of
-    the tension ``tension(x)`` (Gauss-Legendre, exact for the quadratic centrifugal one)."""
-    k = EI / L ** 3 * np.array([[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
-                                [-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
-    mm = m * L / 420 * np.array([[156, 22 * L, 54, -13 * L], [22 * L, 4 * L * L, 13 * L, -3 * L * L],
-                                 [54, 13 * L, 156, -22 * L], [-13 * L, -3 * L * L, -22 * L, 4 * L * L]])
-    g, wq = _GAUSS_ELEMENT
-    kg = np.zeros((4, 4))
-    for gi, wi in zip(g, wq, strict=True):
-        s = 0.5 * (gi + 1)
-        T = tension(x_a + s * L)
-        dN = np.array([(-6 * s + 6 * s * s) / L, 1 - 4 * s + 3 * s * s,
-                       (6 * s - 6 * s * s) / L, -2 * s + 3 * s * s])
-        kg += 0.5 * wi * L * T * np.outer(dN, dN)
-    return k + kg, mm
-
-
 def _beam_elements(xs, EI, m, tension):
-    """:func:`_beam_element` of every element between the stations ``xs`` at once,
-    stacks (n_e, 4, 4) of stiffness (with the geometric one) and mass: the same
-    operations in the same order per element (the scalars as there, the 4 x 4 products
-    over the stack), so each element's matrices are :func:`_beam_element`'s bit for bit
-    (a rotor-speed rebuild runs this per speed: 24 elements cost 4 ms one at a time)."""
+    """Hermite flap elements between the stations ``xs``: bending, consistent mass and the
+    geometric stiffness of the tension ``tension(x)`` (4-point Gauss-Legendre, exact for
+    the quadratic centrifugal one), as stacks (n_e, 4, 4) of stiffness (with the geometric
+    one) and mass. All elements at once, each with the operations of one element at a time
+    in the same order (the scalars per element, the 4 x 4 products over the stack): a
+    rotor-speed rebuild runs this per speed, and 24 elements cost 4 ms one at a time."""
     ne = xs.size - 1
     L = np.array([xs[i + 1] - xs[i] for i in range(ne)])
     k_scale = np.array([EI / Li ** 3 for Li in L])[:, None, None]
