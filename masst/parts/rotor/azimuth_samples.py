@@ -25,6 +25,8 @@ Hover only: the per-blade matrices depend on the azimuth through ``cos psi`` and
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ...errors import NonFiniteError
@@ -256,24 +258,21 @@ def _blade_transforms(n_blades: int, psis: np.ndarray, p: int, f: int, derivativ
     return out
 
 
-_TRANSFORMS: dict = {}
-_TRANSFORMS_MAX = 16
-
-
 def _transforms(n_blades: int, psis: np.ndarray, p: int, f: int):
     """:func:`_blade_transforms` and its first and second derivatives in ``psi`` at
     ``psis``, read-only; kept per sizes and azimuths (they do not depend on the rotor
     speed, so a rotor-speed rebuild reuses them)."""
-    key = (n_blades, p, f, psis.shape, psis.tobytes())
-    hit = _TRANSFORMS.get(key)
-    if hit is None:
-        hit = tuple(_blade_transforms(n_blades, psis, p, f, d) for d in (0, 1, 2))
-        for X in hit:
-            X.setflags(write=False)
-        if len(_TRANSFORMS) >= _TRANSFORMS_MAX:
-            _TRANSFORMS.pop(next(iter(_TRANSFORMS)))
-        _TRANSFORMS[key] = hit
-    return hit
+    psis = np.ascontiguousarray(psis, dtype=float)
+    return _transforms_at(n_blades, psis.tobytes(), p, f)
+
+
+@functools.lru_cache(maxsize=16)
+def _transforms_at(n_blades: int, psi_bytes: bytes, p: int, f: int):
+    psis = np.frombuffer(psi_bytes, dtype=float)   # the azimuths, hashable as bytes
+    out = tuple(_blade_transforms(n_blades, psis, p, f, d) for d in (0, 1, 2))
+    for X in out:
+        X.setflags(write=False)
+    return out
 
 
 def multiblade_samples(M, C, K, B, *, n_blades: int, omega: float, psis: np.ndarray,
