@@ -27,6 +27,7 @@ fixed modes
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -428,15 +429,8 @@ def phase_crossings(lp: _Loop, freq_hz=None) -> tuple[Crossing, ...]:
 def _memo(at):
     """``at`` remembering its values: root finding evaluates the bracket ends again, and
     the root once more (the same point, the same value)."""
-    seen = {}
-
-    def value(x):
-        x = float(x)
-        v = seen.get(x)
-        if v is None:
-            v = seen[x] = at(x)
-        return v
-    return value
+    cached = functools.cache(at)
+    return lambda x: cached(float(x))
 
 
 #: the refinement's largest phase step between grid neighbours (deg, :func:`refine_grid`)
