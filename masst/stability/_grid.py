@@ -54,7 +54,8 @@ def feature_grid(features: np.ndarray, omega_lo: float, omega_hi: float,
     # all features at once (the same operations per point as one at a time)
     lam = np.asarray(features, dtype=complex).ravel()
     mag = np.abs(lam)
-    lam, mag = lam[(mag != 0) & np.isfinite(mag)], mag[(mag != 0) & np.isfinite(mag)]
+    keep = (mag != 0) & np.isfinite(mag)
+    lam, mag = lam[keep], mag[keep]
     cplx = np.abs(lam.imag) > 1e-12 * mag
     width = np.maximum(np.abs(lam.real[cplx]), 1e-9 * mag[cplx])
     parts.append((np.abs(lam.imag[cplx])[:, None] + width[:, None] * _OFFSETS).ravel())
