@@ -161,6 +161,31 @@ def test_the_build_runs_blas_on_one_thread(monkeypatch):
     assert seen == [{1}]
 
 
+def test_the_origin_check_of_unstable_poles_runs_blas_on_one_thread(monkeypatch):
+    # the eigenvectors of at_origin (called for every growing-looking pole near 0 of
+    # every built model): two contending OpenBLAS threads took ~1 s for 131 states on
+    # a busy machine, and the mask must not depend on the thread count
+    import scipy.linalg
+    from threadpoolctl import threadpool_limits
+
+    seen = []
+    real = scipy.linalg.eig
+
+    def spy(*args, **kwargs):
+        seen.append(_blas_threads())
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(scipy.linalg, "eig", spy)
+    # a rigid-body Jordan pair at 0 split by a 1e-14 stiffness, beside a stiff mode
+    A = np.zeros((4, 4))
+    A[0, 1], A[1, 0], A[1, 1], A[2, 3], A[3, 2] = 1.0, -1e6, -10.0, 1.0, 1e-14
+    system = masst.System(A, np.ones((4, 1)), np.ones((1, 4)), np.zeros((1, 1)))
+    with threadpool_limits(limits=2, user_api="blas"):
+        assert system.unstable_poles().size == 0   # the split pair is neutral
+        assert _blas_threads() == {2}   # restored
+    assert seen == [{1}]
+
+
 def test_single_blas_thread_holds_until_the_last_of_several_threads_leaves(monkeypatch):
     # the limit is process-wide: a save/restore per entry would let one thread's exit
     # restore the threads under another thread still computing. A recording controller

@@ -16,6 +16,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from .blas import single_blas_thread
+
 __all__ = ["at_origin"]
 
 
@@ -26,6 +28,10 @@ def at_origin(A: np.ndarray, ev: np.ndarray) -> np.ndarray:
     Each is compared with the nearest eigenvalue of LAPACK's ``geev`` (with eigenvectors,
     for ``kappa``), which is only called when some ``ev`` with a positive real part lies
     within ``sqrt(n eps) |A|_F`` of the origin, where a rounding-split Jordan pair can be.
+    It runs on one BLAS thread (:func:`~masst.core.blas.single_blas_thread`), as
+    :meth:`masst.System.poles` does: on a busy 2-core machine two contending OpenBLAS
+    threads took about 1 s for the reference helicopter's 131 states, one thread 12-25 ms,
+    and the mask then does not depend on the thread count.
 
     Examples
     --------
@@ -47,7 +53,8 @@ def at_origin(A: np.ndarray, ev: np.ndarray) -> np.ndarray:
     cand = np.nonzero((ev.real > 0) & (np.abs(ev) <= np.sqrt(n * eps) * norm_f))[0]
     if cand.size == 0:
         return mask
-    w, vl, vr = scipy.linalg.eig(A, left=True, right=True)
+    with single_blas_thread():
+        w, vl, vr = scipy.linalg.eig(A, left=True, right=True)
     tiny = np.finfo(float).tiny
     kappa = 1.0 / np.maximum(np.abs(np.einsum("ij,ij->j", vl.conj(), vr)), tiny)
     delta = kappa * n * eps * norm_f
