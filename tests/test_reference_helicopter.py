@@ -71,14 +71,64 @@ def test_modes_are_plausible(model):
 
 
 def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
-    # invariant: the band filter keeps the whole table's rows in the bands, unchanged
-    # (the operating band asks only for those)
+    # invariant: the band filter keeps the whole table's rows in the bands (the operating
+    # band asks only for those), their vectors by inverse iteration instead of the whole
+    # eigenproblem. Both eigenpairs are backward stable, each exact for a matrix within
+    # E = n eps ||A||_1 of A; to first order in E (Wilkinson):
+    #   |dp| <= 2 kappa_k E,           kappa_k = 1 / |w_k^H v_k| (unit vectors),
+    #   |dv|, |dw| <= 2 E sum_j kappa_j / |p_k - p_j|   (j != k),
+    #   |d share| <= 2 kappa_k (|dv| + |dw|)   (the participation's sum is >= 1 / kappa_k).
+    import scipy.linalg
+
     whole = modes_table(model, f_max_hz=60.0)
     bands = [(2.0, 3.5), (26.0, 29.0), (53.0, 57.0)]
     inside = [r for r in whole if any(lo <= r.freq_hz <= hi for lo, hi in bands)]
     assert len(inside) >= 3
-    assert modes_table(model, f_max_hz=60.0, bands=bands) == inside
+    got = modes_table(model, f_max_hz=60.0, bands=bands)
+    assert len(got) == len(inside)
+    from masst.analyses.modes import _rows
+
+    # the rows came by inverse iteration (no repeated pole in these bands)
+    assert _rows(model, scipy.linalg.eigvals(model.A), None, None, 60.0, bands) == got
+    lam, W, V = scipy.linalg.eig(model.A, left=True, right=True)
+    kappa = 1.0 / np.abs(np.einsum("ij,ij->j", W.conj(), V))
+    E = model.n_states * EPS * np.abs(model.A).sum(axis=0).max()
+    for want, row in zip(inside, got, strict=True):
+        k = int(np.argmin(np.abs(lam - want.pole)))
+        others = np.arange(lam.size) != k
+        dv = 2 * E * np.sum(kappa[others] / np.abs(lam[k] - lam[others]))
+        assert abs(row.pole - want.pole) <= 2 * kappa[k] * E
+        assert abs(row.share - want.share) <= 2 * kappa[k] * 2 * dv
+        assert (row.dominant, row.multiplicity, row.oscillatory, row.motion) == \
+            (want.dominant, want.multiplicity, want.oscillatory, want.motion)
+        assert row.freq_hz == pytest.approx(want.freq_hz, rel=2 * kappa[k] * E / abs(want.pole))
     assert modes_table(model, f_max_hz=60.0, bands=[]) == []
+
+
+def test_modes_in_bands_with_a_repeated_pole_take_the_whole_table():
+    # two identical uncoupled oscillators: a double pole whose eigenvectors are any in
+    # its plane; the band rows then come from the whole eigenproblem (summed participation)
+    A = np.zeros((4, 4))
+    A[0, 1] = A[2, 3] = 1.0
+    A[1, 0] = A[3, 2] = -(2 * np.pi * 3.0) ** 2
+    A[1, 1] = A[3, 3] = -0.6
+    sys_ = masst.System(A, np.eye(4)[:, :1], np.eye(4)[:1], np.zeros((1, 1)),
+                        states=["a.x", "a.v", "b.x", "b.v"], name="twins")
+    whole = modes_table(sys_)
+    assert [r.multiplicity for r in whole] == [2]
+    assert modes_table(sys_, bands=[(2.0, 4.0)]) == whole
+
+
+def test_pole_vectors_are_eigenvectors_within_the_backward_error_bound(model):
+    from masst.analyses.modes import pole_vectors
+
+    A = model.A
+    E = model.n_states * EPS * np.abs(A).sum(axis=0).max()
+    for p in np.linalg.eigvals(A)[:6]:
+        w, v = pole_vectors(A, p)
+        assert np.linalg.norm(v) == pytest.approx(1.0, rel=4 * EPS)
+        assert np.linalg.norm(A @ v - p * v) <= E
+        assert np.linalg.norm(w.conj() @ A - p * w.conj()) <= E
 
 
 def test_nb_rev_levels_are_credible(asm, gvi_run):

@@ -188,13 +188,18 @@ def gvi_of_model(asm, model: System, response=None) -> GVIRun:
     if nb is not None:
         rotor_hz = nb.rotor_speed_rad_s / (2 * np.pi)
         summary = nbrev(result, nb.n_blades, rotor_hz, nb.band_pct / 100.0)
-        harmonic = harmonic_of_model(asm, model, rotor_hz)
+        # the band's evaluation of the nominal model at the loaded harmonics is the one
+        # the hub-load indices make (same model, frequencies, signals and method): once
+        points: dict = {}
+        harmonic = harmonic_of_model(asm, model, rotor_hz, points=points)
         if nb.speed_range_pct is not None:
             from .modes import modes_table
             from .operating_band import operating_band
 
             band = operating_band(asm, model, harmonic,
-                                  lambda models, hz: band_indices(asm, models, hz), modes_table)
+                                  lambda models, hz: band_indices(asm, models, hz,
+                                                                  points=points),
+                                  modes_table)
     shown = tuple(n for n in gvi_output_names(asm) if n in response.outputs)
     return GVIRun(model, response, result, summary, harmonic,
                   dict(model.metadata.get("parameters_si", {})), shown, band, spec.hub_loads)
@@ -248,36 +253,54 @@ def _hub_loads(asm):
     return None
 
 
-def harmonic_of_model(asm, model: System, rotor_hz: float):
+def _point_response(model: System, freqs, inputs, outputs, points: dict | None = None):
+    """The model's response at a few frequencies (``points``: the evaluations already
+    made by this analysis, keyed by model, frequencies and signals; the same call gives
+    the same numbers, so one evaluation serves every index that asks for it)."""
+    from ..sweep import frequency_response
+
+    key = (id(model), np.asarray(freqs, dtype=float).tobytes(), tuple(inputs), tuple(outputs))
+    hit = points.get(key) if points is not None else None
+    if hit is not None and hit[0] is model:
+        return hit[1]
+    # a few frequencies: an LU of sI - A each costs less than reducing A
+    fr = frequency_response(model, freqs, inputs=list(inputs), outputs=list(outputs),
+                            method="direct" if np.size(freqs) <= 3 else "auto")
+    if points is not None:
+        points[key] = (model, fr)   # the model held: its id stays unique
+    return fr
+
+
+def harmonic_of_model(asm, model: System, rotor_hz: float, *, points: dict | None = None):
     """Indices under the configured hub loads at rotor speed ``rotor_hz`` (rev/s), or None.
 
     The six-component load set (``hub_loads``) wins over the single-input
     ``hub_load_spectrum``; either way the responses of all loaded inputs are
-    superposed with their phasors before weighting.
+    superposed with their phasors before weighting. ``points``: evaluations to share
+    with the operating band (see :func:`gvi_of_model`).
     """
     from ..indices import harmonic_gvi_from_response
-    from ..sweep import frequency_response
 
     config = _hub_loads(asm)
     if config is None:
         return None
     loads, harmonics = config
     signals = gvi_signals(asm)
-    # a few harmonics: an LU of sI - A per frequency costs less than reducing A
-    at = frequency_response(model, harmonics * rotor_hz, inputs=list(loads),
-                            outputs=list(dict.fromkeys(signals.outputs())),
-                            method="direct" if harmonics.size <= 3 else "auto")
+    at = _point_response(model, harmonics * rotor_hz, list(loads),
+                         list(dict.fromkeys(signals.outputs())), points)
     return harmonic_gvi_from_response(at, rotor_hz, loads, harmonics, signals,
                                       **gvi_options(asm))
 
 
-def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
+def band_indices(asm, models, rotor_hz, *,
+                 points: dict | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """Indices at ``N_b Omega`` per unit GVI input and under the hub loads, per rotor speed.
 
     ``models[i]`` is the model at rotor speed ``rotor_hz[i]`` (rev/s). Each model is
     evaluated once, at its harmonics and N_b/rev, for the GVI input and every loaded
     input; the indices of all speeds are then worked out together (they are pointwise
-    in frequency: the same numbers as one speed at a time, up to rounding).
+    in frequency: the same numbers as one speed at a time, up to rounding). ``points``:
+    evaluations to share with the hub-load indices (see :func:`gvi_of_model`).
 
     Returns
     -------
@@ -288,7 +311,7 @@ def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
     """
     from ..indices import apply_load_spectrum, gvi_from_response
     from ..indices.harmonics import combine_harmonics
-    from ..sweep import FrequencyResponse, frequency_response
+    from ..sweep import FrequencyResponse
 
     _, inp = gvi_sweep(asm)
     nb = asm.analysis.nb_rev
@@ -305,9 +328,7 @@ def band_indices(asm, models, rotor_hz) -> tuple[np.ndarray, np.ndarray | None]:
     at = []
     for m, hz in zip(models, rotor_hz, strict=True):
         freqs = harmonics * hz if hit.size else np.append(harmonics * hz, nb.n_blades * hz)
-        # a few frequencies: an LU of sI - A each costs less than reducing A
-        at.append(frequency_response(m, freqs, inputs=inputs, outputs=outputs,
-                                     method="direct" if freqs.size <= 3 else "auto"))
+        at.append(_point_response(m, freqs, inputs, outputs, points))
     R = np.stack([fr.response for fr in at])           # (speeds, outputs, inputs, freqs)
     j_unit = inputs.index(inp)
     unit_fr = FrequencyResponse(nb.n_blades * rotor_hz, R[:, :, j_unit, i_unit].T[:, None, :],

@@ -12,7 +12,7 @@ import numpy as np
 from ..core.blas import single_blas_thread
 from ..core.system import System, unstable_warning
 
-__all__ = ["ModeRow", "modes_table", "run", "lines", "write_csv", "write_h5", "html",
+__all__ = ["ModeRow", "modes_table", "pole_vectors", "run", "lines", "write_csv", "write_h5", "html",
            "unstable_warning"]
 
 
@@ -65,8 +65,14 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
     One row per complex-conjugate pair (the upper one) and per real pole.
 
     ``bands``, a sequence of ``(lo, hi)`` in Hz, keeps only the rows whose
-    frequency lies in one of the closed intervals: the rows kept are those of the
-    whole table, and the others' participation and labels are not worked out.
+    frequency lies in one of the closed intervals, and works out the eigenvectors of
+    those rows only: the eigenvalues alone (LAPACK's QR iteration without the Schur
+    vectors, about half the cost of the whole problem), then each kept pole's right and
+    left vectors by inverse iteration on one LU of ``A - p I``. Those rows equal the
+    whole table's to the accuracy of the eigenproblem (both are backward stable: the
+    poles agree within their condition times ``n eps ||A||``, the shares within the
+    vectors' sensitivity). A repeated pole kept, or a vector that does not converge,
+    takes the whole eigenproblem instead.
     """
     import scipy.linalg
 
@@ -75,8 +81,21 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
     # one BLAS thread: on a busy machine the eigenvectors of ~130 states took 0.5 s on
     # two contending OpenBLAS threads against ~25 ms on one, and the table's bits then
     # do not depend on the thread count (as the build and the sweep)
+    if bands is not None:
+        with single_blas_thread():
+            lam = scipy.linalg.eigvals(model.A)
+        rows = _rows(model, lam, None, None, f_max_hz, bands)
+        if rows is not None:
+            return rows
     with single_blas_thread():
         lam, W, V = scipy.linalg.eig(model.A, left=True, right=True)
+    return _rows(model, lam, W, V, f_max_hz, bands)
+
+
+def _rows(model: System, lam, W, V, f_max_hz, bands) -> list[ModeRow] | None:
+    """The table's rows from the poles ``lam`` and their left and right vectors ``W, V``
+    (columns; None: the kept rows' vectors by inverse iteration, and None returned
+    when that does not apply)."""
     owners = []
     for st in model.states:
         parts = st.split(".")
@@ -95,6 +114,15 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
     if bands is not None:   # the rows' freq_hz, as below
         groups = [g for g in groups
                   if any(lo <= float(abs(lam[g[0]]) / (2 * np.pi)) <= hi for lo, hi in bands)]
+    if V is None:
+        if any(len(g) > 1 for g in groups):
+            return None   # a repeated pole: its eigenspace needs the whole problem
+        vectors = {}
+        for g in groups:
+            pair = pole_vectors(model.A, lam[g[0]])
+            if pair is None:
+                return None
+            vectors[g[0]] = pair
     from ..mode_labels import motion_label, state_kinds
 
     comp_meta = dict(model.metadata.get("components") or {})
@@ -103,8 +131,12 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
     rows = []
     for g in groups:
         p = lam[g[0]]
-        part = sum(np.abs(np.conj(W[:, k]) * V[:, k]) for k in g)
-        motion = motion_label(kinds, model.states, part, V[:, g[0]], flight_dynamics=flight)
+        if V is None:
+            w, v = vectors[g[0]]
+            part, right = np.abs(np.conj(w) * v), v
+        else:
+            part, right = sum(np.abs(np.conj(W[:, k]) * V[:, k]) for k in g), V[:, g[0]]
+        motion = motion_label(kinds, model.states, part, right, flight_dynamics=flight)
         share = np.bincount(index, weights=part, minlength=len(owner_names))
         total = share.sum()
         share = share / total if total > 0 else share
@@ -115,6 +147,59 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
                             float(share[j]), len(g), osc, motion))
     rows.sort(key=lambda r: r.freq_hz)
     return rows
+
+
+def pole_vectors(A: np.ndarray, pole: complex, steps: int = 3):
+    """Right and left eigenvectors ``(w, v)`` of ``A`` at the computed eigenvalue ``pole``
+    by inverse iteration (unit 2-norm), or None when they do not converge.
+
+    One LU of ``A - pole I`` (partial pivoting) serves both: ``v`` solves it, ``w`` its
+    conjugate transpose. Converged means the backward-error bound of a computed
+    eigenpair: ``||A x - pole x|| <= n eps ||A||_1`` for both vectors (then each is
+    an exact eigenvector of a matrix within that distance of ``A``, as LAPACK's).
+
+    Examples
+    --------
+    >>> A = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    >>> lam = np.linalg.eigvals(A)
+    >>> w, v = pole_vectors(A, lam[0])
+    >>> bool(np.allclose(A @ v, lam[0] * v) and np.allclose(w.conj() @ A, lam[0] * w.conj()))
+    True
+    """
+    import scipy.linalg
+
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    anorm = float(np.abs(A).sum(axis=0).max(initial=0.0))
+    tol = n * np.finfo(float).eps * max(anorm, np.finfo(float).tiny)
+    M = A.astype(complex)
+    M[np.diag_indices(n)] -= pole
+    getrf, getrs = scipy.linalg.lapack.zgetrf, scipy.linalg.lapack.zgetrs
+    with single_blas_thread(), np.errstate(all="ignore"):
+        lu, piv, info = getrf(M)
+        if info < 0:                               # pragma: no cover - LAPACK argument error
+            raise RuntimeError(f"zgetrf failed with info={info}")
+        # an exactly zero pivot: the pole moved off by the bound (it stays an eigenvalue
+        # of a matrix that close to A)
+        diag = np.diag_indices(n)
+        lu[diag] = np.where(lu[diag] == 0, tol, lu[diag])
+        out = []
+        for trans in (0, 2):
+            x = np.ones(n, dtype=complex)
+            for _ in range(steps):
+                x, info = getrs(lu, piv, x, trans=trans)
+                norm = np.linalg.norm(x)
+                if info != 0 or not np.isfinite(norm) or norm == 0:
+                    return None
+                x = x / norm
+                r = (A @ x - pole * x) if trans == 0 else (A.T @ x - np.conj(pole) * x)
+                if np.linalg.norm(r) <= tol:
+                    break
+            else:
+                return None
+            out.append(x)
+    v, w = out
+    return w, v
 
 
 def run(asm, model: System, parameters=None) -> tuple[ModeRow, ...]:
