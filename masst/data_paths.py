@@ -26,7 +26,7 @@ REFERENCE = "reference"
 
 #: The reference airframe's modal table, inside :func:`components_dir` (built by
 #: ``components/airframe/build_reference_airframe.py``).
-REFERENCE_AIRFRAME_TABLE = "airframe/reference_airframe.h5"
+REFERENCE_AIRFRAME_TABLE = "airframe/reference_airframe.npz"
 
 
 def repo_root() -> Path:

@@ -57,7 +57,7 @@ def reference_airframe(n_modes: int | None = None, damping: float = 0.015, *,
 
     6 rigid-body modes and the elastic modes up to about 35 Hz of the beam
     (stick) model built by ``components/airframe/build_reference_airframe.py``,
-    read from ``components/airframe/reference_airframe.h5`` (the table the type
+    read from ``components/airframe/reference_airframe.npz`` (the table the type
     ``airframe/reference`` of an assembly file builds from).
 
     Parameters

@@ -186,3 +186,23 @@ def test_a_modal_file_type_without_its_file_is_refused_with_the_option_named(tmp
     with pytest.raises(SpecError, match=r"a.yaml:\d+: .*'airframe/modal_file' needs the option "
                                         r"'path' \(the modal table file\)"):
         masst.load_assembly(tmp_path / "a.yaml").components()
+
+
+def test_validating_the_reference_helicopter_does_not_import_h5py():
+    # the shipped table is NPZ (numpy reads it): validate, a first build and the
+    # commands that write no HDF5 need no h5py (a fresh process sees what is imported)
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import contextlib, io, sys
+        from masst.cli import main
+        with contextlib.redirect_stdout(io.StringIO()):
+            assert main(["validate", "reference"]) == 0
+        print(sorted(m for m in sys.modules if m.split(".")[0] == "h5py"))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"
+    assert REFERENCE_AIRFRAME_FILE.suffix == ".npz"

@@ -54,7 +54,7 @@ def test_the_wheel_holds_the_shipped_data(venv):
     import zipfile
 
     names = zipfile.ZipFile(venv[3]).namelist()
-    for expected in ("masst/components/airframe/reference_airframe.h5",
+    for expected in ("masst/components/airframe/reference_airframe.npz",
                      "masst/components/rotor_family/rotor_family.h5",
                      "masst/components/pilot/bdft_mayo.yaml",
                      "masst/assemblies/reference_helicopter.yaml",

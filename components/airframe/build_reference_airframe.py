@@ -8,8 +8,9 @@ It assembles the finite-element model below (3-D Euler-Bernoulli beams,
 ``masst.parts.beam_fe``), computes its free-free normal modes (6 rigid + the
 elastic modes up to ``F_MAX_HZ``), and writes them, at every node with 6 DOF,
 with node coordinates (m), units and provenance, to
-``components/airframe/reference_airframe.h5`` in the ``masst-modal`` layout
-(the layout the NASTRAN/UFF importers produce). The data are fully reproducible
+``components/airframe/reference_airframe.npz`` in the ``masst-modal`` layout
+(the layout the NASTRAN/UFF importers produce; NPZ, which numpy reads, so that a
+build of the reference helicopter does not import h5py). The data are fully reproducible
 from this script: ``tests/test_reference_airframe.py`` rebuilds them in memory
 and compares with the shipped file.
 
@@ -55,7 +56,7 @@ from masst.parts.beam_fe import BeamSection, FEModel, beam_model  # noqa: E402
 from masst.parts.cbcheck import mass_properties, rigid_body_modes  # noqa: E402
 from masst.parts.modal import ModalData  # noqa: E402
 
-OUTPUT = HERE / "reference_airframe.h5"
+OUTPUT = HERE / "reference_airframe.npz"
 #: Normal modes kept: all up to 60 Hz, above the highest harmonic the airframe is loaded at
 #: (10/rev = 55 Hz at 330 rpm) but not twice it, so residual vectors (static correction)
 #: are appended for unit loads at the six hub DOFs (where the rotor and its loads act):
