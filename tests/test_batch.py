@@ -106,7 +106,10 @@ def test_threads_cluster_and_one_by_one_are_identical(study100, threads_run, tmp
         for name in run.gvi.quantity_names():
             assert curves[name].tobytes() == run.gvi.get(name).tobytes(), name
         assert saved["responses/values"].tobytes() == run.response.response[:, 0, :].tobytes()
-        assert saved["nbrev/value"].tobytes() == np.asarray(run.nb_rev.value).tobytes()
+        assert saved["nbrev/values"][0].tobytes() == np.asarray(run.nb_rev.value).tobytes()
+        nbrev = case_store.read_nbrev(out_a / "cases" / f"{c.id}.h5")
+        assert nbrev["names"] == tuple(run.nb_rev.names)
+        assert nbrev["band_max"].tobytes() == np.asarray(run.nb_rev.band_max).tobytes()
     # the summary ranks by GVI at N_b/rev, lowest first; the summary store agrees
     with h5py.File(out_a / "summary.h5") as f:
         metric, ids = f["metric"][()], f["case_id"].asstr()[()]
@@ -296,6 +299,28 @@ def test_write_case_returns_what_its_file_reads(tmp_path):
     back = case_store.read_valid_case(path, case.id, study.fingerprint)
     assert repr(dataclasses.asdict(rec)) == repr(dataclasses.asdict(back))
     assert rec.stability == rows and rec.labels == dict(case.labels)
+
+
+def test_case_files_of_an_earlier_format_version_are_computed_again(tmp_path, monkeypatch):
+    # a version change of the case layout: the earlier files count as not done
+    f = tmp_path / "s.yaml"
+    f.write_text(SMALL_STUDY.format(assembly=DATA / "small.yaml")
+                 + "stability: false\ncase_reports: false\n")
+    study = load_study(f)
+    out = tmp_path / "out"
+    with monkeypatch.context() as m:
+        m.setattr(case_store, "FORMAT_VERSION", case_store.FORMAT_VERSION - 1)
+        ids = run_study(study, out, report=False).computed
+        older = {cid: (out / "cases" / f"{cid}.h5").read_bytes() for cid in ids}
+    assert len(ids) == 2   # (the eye/rigid case does not build, by design: not counted)
+    for cid in ids:
+        assert not case_store.case_valid(out / "cases" / f"{cid}.h5", cid, study.fingerprint)
+    res = run_study(study, out, resume=True, report=False)
+    assert sorted(res.computed) == sorted(ids) and not res.skipped
+    for cid in ids:
+        path = out / "cases" / f"{cid}.h5"
+        assert case_store.case_valid(path, cid, study.fingerprint)
+        assert path.read_bytes() != older[cid]
 
 
 def test_resume_recomputes_corrupted_and_stale_files_only(tmp_path):

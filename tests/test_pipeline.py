@@ -157,10 +157,10 @@ def test_batch_case_files_hold_the_registry_results(tmp_path):
         run = results["gvi"]
         path = tmp_path / "out" / "cases" / f"{case.id}.h5"
         curves = case_store.read_indices(path)
-        with h5py.File(path, "r") as h:
-            for name in run.gvi.quantity_names():
-                np.testing.assert_allclose(curves[name], run.gvi.get(name), rtol=RTOL)
-            np.testing.assert_allclose(h["nbrev/value"][()], run.nb_rev.value, rtol=RTOL)
+        for name in run.gvi.quantity_names():
+            np.testing.assert_allclose(curves[name], run.gvi.get(name), rtol=RTOL)
+        np.testing.assert_allclose(case_store.read_nbrev(path)["value"], run.nb_rev.value,
+                                   rtol=RTOL)
         rec = case_store.read_case(path)
         st = results["stability"][0].study
         np.testing.assert_allclose([r.gain_margin_db for r in rec.stability],

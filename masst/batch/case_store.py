@@ -1,37 +1,42 @@
 """One HDF5 file per study case, its validity check, case locks and the attempt log.
 
-A case file ``DIR/cases/<id>.h5`` (format ``masst-batch-case``, version 2) is
+A case file ``DIR/cases/<id>.h5`` (format ``masst-batch-case``, version 3) is
 built in memory, sealed and written to a temporary name, renamed once complete
 (:func:`masst.io.h5safe.write_h5`); it counts as done only if its seal matches its
 bytes (nothing truncated or changed since), and it carries the case's id, the
-study's fingerprint and the mark of a complete write. Few, large datasets: each
-costs its writer and its reader about as much as 100 kB of data.
+study's fingerprint and the mark of a complete write. Few, large datasets and few
+attributes: each costs its writer and its reader about as much as 100 kB of data
+(version 2 had 16 datasets and 20 attributes, version 3 has 7 and 6). Files of an
+earlier version count as not done (computed again).
 
 Layout
 ------
 attributes
-    ``format format_version case_id study assembly fingerprint masst_version``,
-    ``settings`` and ``labels`` (JSON text), ``gvi_input``, ``units``,
-    ``convention``, ``weights`` (cC cH cV cF), ``c_col``, ``c_cyc``.
+    ``format format_version case_id fingerprint complete`` (what the validity check
+    reads) and ``case``: JSON text of ``study assembly masst_version``, ``settings``
+    and ``labels``, ``gvi_input units convention``, ``weights`` (cC cH cV cF),
+    ``c_col c_cyc`` (null when not set), ``names`` (the rows of the datasets below:
+    ``indices peaks nbrev harmonic outputs``), ``nbrev`` (``freq_hz band_hz
+    max_by``, when configured) and ``stability`` (``note``: ``computed`` or why not;
+    ``loop`` and ``pilot`` of each row).
 ``freq_hz`` (nf,)
     The GVI sweep grid, Hz.
-``indices/values`` (n_indices, nf), ``indices/names`` (n_indices,)
+``indices/values`` (n_indices, nf), ``indices/max_by`` (nf,)
     ``cvi hvi vvi fvi gvi gvi_max gvi_min`` [``bounded_max bounded_min``] in
-    ``units`` (:func:`read_indices`); ``indices/max_by`` (nf,) the sub-index setting
-    the envelope.
-``responses/values`` complex (n_outputs, nf), ``responses/outputs``
+    ``units`` (:func:`read_indices`); the sub-index setting the envelope.
+``responses/values`` complex (n_outputs, nf)
     Every output per unit ``gvi_input``.
-``nbrev/names value band_min band_max band_mean``
-    Indices at N_b/rev and over its band (when configured); attributes
-    ``freq_hz``, ``band_hz``, ``max_by``.
-``peaks/names value freq_hz``
-    Largest value of each index over the grid and where.
-``harmonic/names value``
+``nbrev/values`` (4, n)
+    Indices at N_b/rev and over its band: rows ``value band_min band_max band_mean``
+    (when configured; :func:`read_nbrev`).
+``peaks/values`` (2, n)
+    Largest value of each index over the grid (row 0) and where (row 1, Hz).
+``harmonic/values`` (n,)
     Indices under the hub-load spectrum (RSS over harmonics), if configured.
-``stability/...`` (n_rows,)
-    One row per loop, pilot and gear ratio: ``loop pilot gear_ratio
-    gain_margin_db phase_margin_deg stability_margin stable critical_gear_ratio``
-    (none without rows); attribute ``note``: ``computed`` or why not.
+``stability/values`` (6, n_rows)
+    One column per loop, pilot and gear ratio: rows ``gear_ratio gain_margin_db
+    phase_margin_deg stability_margin critical_gear_ratio stable`` (1 or 0; none
+    without rows).
 
 Kept results
 ------------
@@ -69,16 +74,18 @@ from .._version import __version__
 from ..io.store import atomic_path
 
 __all__ = ["FORMAT", "FORMAT_VERSION", "StabilityRow", "CaseRecord", "KeptResults", "write_case",
-           "case_valid", "read_case", "read_valid_case", "read_indices", "kept_path",
+           "case_valid", "read_case", "read_valid_case", "read_indices", "read_nbrev",
+           "kept_path",
            "save_kept", "load_kept", "prune_kept", "write_error", "read_error", "case_locks",
            "log_event", "remove_stale"]
 
 FORMAT = "masst-batch-case"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 KEPT_FORMAT = "masst-batch-kept"
 _KEPT_SUFFIX = ".kept.h5"
 _STAB_FIELDS = ("gear_ratio", "gain_margin_db", "phase_margin_deg", "stability_margin",
                 "critical_gear_ratio")
+_NBREV_ROWS = ("value", "band_min", "band_max", "band_mean")
 
 
 @dataclass(frozen=True)
@@ -143,50 +150,49 @@ def write_case(path: Path, *, study, case, run, stability_rows=(),
 
     res, nb = run.gvi, run.nb_rev
     fr = run.response
+    names = res.quantity_names()
+    peaks = res.peaks()
+    meta = {"study": study.name, "assembly": study.assembly.name,
+            "masst_version": __version__, "settings": case.settings(),
+            "labels": dict(case.labels), "gvi_input": fr.inputs[0], "units": res.units,
+            "convention": res.convention,
+            "weights": [float(w) for w in res.weights.as_array()],
+            "c_col": None if res.c_col is None else float(res.c_col),
+            "c_cyc": None if res.c_cyc is None else float(res.c_cyc),
+            "names": {"indices": list(names), "peaks": list(peaks.names),
+                      "outputs": list(fr.outputs)},
+            "stability": {"note": stability_note,
+                          "loop": [r.loop for r in stability_rows],
+                          "pilot": [r.pilot for r in stability_rows]}}
     # built in memory and sealed: a full disk fails the write, never libhdf5's flush;
     # the task cleaned its cases' stale temporaries once (remove_stale)
     with write_h5(path, clean_stale=False) as f:
-        a = f.attrs
-        a["format"], a["format_version"] = FORMAT, FORMAT_VERSION
-        a["case_id"], a["study"], a["assembly"] = case.id, study.name, study.assembly.name
-        a["fingerprint"], a["masst_version"] = study.fingerprint, __version__
-        a["settings"] = json.dumps(case.settings(), sort_keys=True)
-        a["labels"] = json.dumps(dict(case.labels))
-        a["gvi_input"], a["units"], a["convention"] = fr.inputs[0], res.units, res.convention
-        a["weights"] = res.weights.as_array()
-        a["c_col"] = np.nan if res.c_col is None else res.c_col
-        a["c_cyc"] = np.nan if res.c_cyc is None else res.c_cyc
         f["freq_hz"] = res.freq_hz
-        names = res.quantity_names()
         f["indices/values"] = np.vstack([res.get(name) for name in names])
-        f["indices/names"] = _str(names)
         f["indices/max_by"] = _str(res.max_by)
         f["responses/values"] = fr.response[:, 0, :]
-        f["responses/outputs"] = _str(fr.outputs)
-        peaks = res.peaks()
-        f["peaks/names"] = _str(peaks.names)
-        f["peaks/value"] = np.asarray(peaks.value, dtype=float)
-        f["peaks/freq_hz"] = np.asarray(peaks.freq_hz, dtype=float)
+        f["peaks/values"] = np.array([np.asarray(peaks.value, dtype=float),
+                                      np.asarray(peaks.freq_hz, dtype=float)])
         if nb is not None:
-            g = f.create_group("nbrev")
-            g["names"] = _str(nb.names)
-            for key in ("value", "band_min", "band_max", "band_mean"):
-                g[key] = np.asarray(getattr(nb, key), dtype=float)
-            g.attrs["freq_hz"], g.attrs["band_hz"], g.attrs["max_by"] = nb.freq_hz, nb.band_hz, \
-                nb.max_by
+            meta["names"]["nbrev"] = list(nb.names)
+            meta["nbrev"] = {"freq_hz": float(nb.freq_hz),
+                             "band_hz": [float(x) for x in nb.band_hz],
+                             "max_by": str(nb.max_by)}
+            f["nbrev/values"] = np.array([np.asarray(getattr(nb, key), dtype=float)
+                                          for key in _NBREV_ROWS])
         if run.harmonic is not None:
             c = run.harmonic.combined
-            names = [n for n in ("cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max", "gvi_min")]
-            f["harmonic/names"] = _str(names)
-            f["harmonic/value"] = np.array([float(np.ravel(c.get(n))[0]) for n in names])
-        g = f.create_group("stability")
-        g.attrs["note"] = stability_note
+            hnames = ["cvi", "hvi", "vvi", "fvi", "gvi", "gvi_max", "gvi_min"]
+            meta["names"]["harmonic"] = hnames
+            f["harmonic/values"] = np.array([float(np.ravel(c.get(n))[0]) for n in hnames])
         if stability_rows:
-            g["loop"] = _str([r.loop for r in stability_rows])
-            g["pilot"] = _str([r.pilot for r in stability_rows])
-            g["stable"] = np.array([r.stable for r in stability_rows], dtype=bool)
-            for key in _STAB_FIELDS:
-                g[key] = np.array([getattr(r, key) for r in stability_rows], dtype=float)
+            f["stability/values"] = np.array(
+                [[float(getattr(r, key)) for r in stability_rows] for key in _STAB_FIELDS]
+                + [[1.0 if r.stable else 0.0 for r in stability_rows]])
+        a = f.attrs
+        a["format"], a["format_version"] = FORMAT, FORMAT_VERSION
+        a["case_id"], a["fingerprint"] = case.id, study.fingerprint
+        a["case"] = json.dumps(meta, sort_keys=True)
         a["complete"] = True  # last: a file without it was not written by this function
         record = _record(f)
     return record
@@ -234,23 +240,22 @@ def read_case(path: Path) -> CaseRecord:
 
 
 def _record(f) -> CaseRecord:
-    peaks = dict(zip(f["peaks/names"].asstr()[()], f["peaks/value"][()].tolist(), strict=True))
+    meta = json.loads(f.attrs["case"])
+    names = meta["names"]
+    peaks = dict(zip(names["peaks"], f["peaks/values"][0].tolist(), strict=True))
     if "nbrev" in f:
-        metric = dict(zip(f["nbrev/names"].asstr()[()], f["nbrev/value"][()].tolist(),
-                          strict=True))
+        metric = dict(zip(names["nbrev"], f["nbrev/values"][0].tolist(), strict=True))
     else:
         metric = dict(peaks)
-    g = f["stability"]
+    stab = meta["stability"]
     rows = ()
-    if "loop" in g:
-        cols = {k: g[k][()] for k in _STAB_FIELDS}
-        rows = tuple(StabilityRow(lp, pl, *(float(cols[k][i]) for k in _STAB_FIELDS[:4]),
-                                  bool(st), float(cols["critical_gear_ratio"][i]))
-                     for i, (lp, pl, st) in enumerate(zip(g["loop"].asstr()[()],
-                                                          g["pilot"].asstr()[()],
-                                                          g["stable"][()], strict=True)))
-    return CaseRecord(str(f.attrs["case_id"]), json.loads(f.attrs["labels"]), metric, peaks,
-                      rows, str(g.attrs.get("note", "")), str(f.attrs["units"]))
+    if "stability" in f:
+        cols = f["stability/values"][()]
+        rows = tuple(StabilityRow(lp, pl, *(float(x) for x in cols[:4, i]), bool(cols[5, i]),
+                                  float(cols[4, i]))
+                     for i, (lp, pl) in enumerate(zip(stab["loop"], stab["pilot"], strict=True)))
+    return CaseRecord(str(f.attrs["case_id"]), meta["labels"], metric, peaks, rows,
+                      str(stab["note"]), str(meta["units"]))
 
 
 def read_indices(path: Path) -> dict[str, np.ndarray]:
@@ -258,20 +263,34 @@ def read_indices(path: Path) -> dict[str, np.ndarray]:
 
     Examples
     --------
-    >>> import pathlib, tempfile
+    >>> import json, pathlib, tempfile
     >>> from masst.io.h5safe import write_h5
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "case.h5"
-    >>> with write_h5(p) as f:     # the layout's two datasets, by hand
+    >>> with write_h5(p) as f:     # the layout's dataset and its row names, by hand
     ...     f["indices/values"] = [[1.0, 2.0], [3.0, 4.0]]
-    ...     f["indices/names"] = ["cvi", "gvi"]
+    ...     f.attrs["case"] = json.dumps({"names": {"indices": ["cvi", "gvi"]}})
     >>> {k: v.tolist() for k, v in read_indices(p).items()}
     {'cvi': [1.0, 2.0], 'gvi': [3.0, 4.0]}
     """
     import h5py
 
     with h5py.File(path, "r") as f:
-        values = f["indices/values"][()]
-        return dict(zip(f["indices/names"].asstr()[()], values, strict=True))
+        names = json.loads(f.attrs["case"])["names"]["indices"]
+        return dict(zip(names, f["indices/values"][()], strict=True))
+
+
+def read_nbrev(path: Path) -> dict[str, np.ndarray] | None:
+    """The N_b/rev table of a case file: ``names`` and ``value band_min band_max
+    band_mean`` (one entry per name), or None when N_b/rev is not configured."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        if "nbrev" not in f:
+            return None
+        values = f["nbrev/values"][()]
+        out = {"names": tuple(json.loads(f.attrs["case"])["names"]["nbrev"])}
+        out.update(zip(_NBREV_ROWS, values, strict=True))
+        return out
 
 
 @dataclass(frozen=True, eq=False)
