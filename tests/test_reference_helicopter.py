@@ -72,9 +72,11 @@ def test_modes_are_plausible(model):
 
 def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
     # invariant: the band filter keeps the whole table's rows in the bands (the operating
-    # band asks only for those), their vectors by inverse iteration instead of the whole
-    # eigenproblem. Both eigenpairs are backward stable, each exact for a matrix within
-    # E = n eps ||A||_1 of A; to first order in E (Wilkinson):
+    # band asks only for those), their poles from the balanced Schur form and their vectors
+    # by inverse iteration instead of the whole eigenproblem. Both eigenpairs are backward
+    # stable, each exact for a matrix within E = n eps ||A||_1 of A (both balance A first;
+    # the inverse iteration's residual checks it a posteriori); to first order in E
+    # (Wilkinson):
     #   |dp| <= 2 kappa_k E,           kappa_k = 1 / |w_k^H v_k| (unit vectors),
     #   |dv|, |dw| <= 2 E sum_j kappa_j / |p_k - p_j|   (j != k),
     #   |d share| <= 2 kappa_k (|dv| + |dw|)   (the participation's sum is >= 1 / kappa_k).
@@ -89,7 +91,9 @@ def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
     from masst.analyses.modes import _rows
 
     # the rows came by inverse iteration (no repeated pole in these bands)
-    assert _rows(model, scipy.linalg.eigvals(model.A), None, None, 60.0, bands) == got
+    from masst.sweep.plan import schur_poles
+
+    assert _rows(model, schur_poles(model.A), None, None, 60.0, bands) == got
     lam, W, V = scipy.linalg.eig(model.A, left=True, right=True)
     kappa = 1.0 / np.abs(np.einsum("ij,ij->j", W.conj(), V))
     E = model.n_states * EPS * np.abs(model.A).sum(axis=0).max()
@@ -103,6 +107,24 @@ def test_modes_in_bands_are_the_rows_of_the_whole_table(model):
             (want.dominant, want.multiplicity, want.oscillatory, want.motion)
         assert row.freq_hz == pytest.approx(want.freq_hz, rel=2 * kappa[k] * E / abs(want.pole))
     assert modes_table(model, f_max_hz=60.0, bands=[]) == []
+
+
+def test_band_modes_after_a_sweep_are_those_without_it(model):
+    # the sweep's Schur form leaves the poles behind (schur_poles); the same computation,
+    # so the band's rows do not depend on whether the model was swept first
+    from masst.sweep import plan
+
+    bands = [(26.0, 29.0), (53.0, 57.0)]
+    A = model.A
+    with plan._POLES_LOCK:
+        plan._POLES.pop(id(A), None)
+    fresh = modes_table(model, f_max_hz=60.0, bands=bands)
+    with plan._POLES_LOCK:
+        plan._POLES.pop(id(A), None)
+    fr = masst.frequency_response(model, np.linspace(1.0, 40.0, 603), inputs=["hub_fz"])
+    assert fr.method.startswith(("eig", "schur"))
+    assert id(A) in plan._POLES
+    assert modes_table(model, f_max_hz=60.0, bands=bands) == fresh
 
 
 def test_modes_in_bands_with_a_repeated_pole_take_the_whole_table():

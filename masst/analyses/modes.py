@@ -66,9 +66,10 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
 
     ``bands``, a sequence of ``(lo, hi)`` in Hz, keeps only the rows whose
     frequency lies in one of the closed intervals, and works out the eigenvectors of
-    those rows only: the eigenvalues alone (LAPACK's QR iteration without the Schur
-    vectors, about half the cost of the whole problem), then each kept pole's right and
-    left vectors by inverse iteration on one LU of ``A - p I``. Those rows equal the
+    those rows only: the eigenvalues from the real Schur form of the balanced ``A``
+    (:func:`masst.sweep.plan.schur_poles`: left behind by the model's sweep, else
+    computed), then each kept pole's right and left vectors by inverse iteration on one
+    LU of ``A - p I``. Those rows equal the
     whole table's to the accuracy of the eigenproblem (both are backward stable: the
     poles agree within their condition times ``n eps ||A||``, the shares within the
     vectors' sensitivity). A repeated pole kept, or a vector that does not converge,
@@ -82,9 +83,9 @@ def modes_table(model: System, f_max_hz: float | None = None, *,
     # two contending OpenBLAS threads against ~25 ms on one, and the table's bits then
     # do not depend on the thread count (as the build and the sweep)
     if bands is not None:
-        with single_blas_thread():
-            lam = scipy.linalg.eigvals(model.A)
-        rows = _rows(model, lam, None, None, f_max_hz, bands)
+        from ..sweep.plan import schur_poles
+
+        rows = _rows(model, schur_poles(model.A), None, None, f_max_hz, bands)
         if rows is not None:
             return rows
     with single_blas_thread():

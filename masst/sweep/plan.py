@@ -29,7 +29,7 @@ from ..errors import DimensionError, NonFiniteError, ValidationError
 from . import _factors, _modal2, _split
 from .result import FrequencyResponse
 
-__all__ = ["SweepPlan", "prepare", "METHODS", "EIG_COND_MAX"]
+__all__ = ["SweepPlan", "prepare", "schur_poles", "METHODS", "EIG_COND_MAX"]
 
 #: Methods accepted by :func:`prepare` and :func:`masst.sweep.frequency_response`.
 METHODS = ("auto", "eig", "schur", "hessenberg", "modal2", "direct")
@@ -301,6 +301,54 @@ def _hessenberg_factors(A: np.ndarray) -> _factors.HessenbergFactors:
     return fac
 
 
+_POLES: dict = {}   # id(A) -> (weak reference to A, its eigenvalues from the Schur form)
+_POLES_LOCK = threading.Lock()
+
+
+def schur_poles(A: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the state matrix ``A`` from the real Schur form of its balanced
+    matrix (LAPACK dgebal then dgees), as the sweep's Schur paths compute them.
+
+    A sweep that took one of those paths on this (read-only) ``A`` left them behind: the
+    same computation on the same matrix, so the numbers are those of a fresh one, bit
+    for bit, and after the sweep of a model its poles cost nothing (the mode table of
+    the operating band asks for them). Kept while ``A`` lives (the last few matrices).
+
+    Examples
+    --------
+    >>> A = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    >>> np.sort_complex(schur_poles(A)).round(6).tolist()
+    [(-0.2-1.989975j), (-0.2+1.989975j)]
+    """
+    A = np.asarray(A)
+    with _POLES_LOCK:
+        hit = _POLES.get(id(A))
+        if hit is not None and hit[0]() is A:
+            return hit[1].copy()
+    with single_blas_thread(A.shape[0] >= 64):   # as prepare
+        T, _ = _factors.real_schur(_factors.Balanced(A))
+    lam = _factors.schur_eigenvalues(T)
+    _remember_poles(A, lam)
+    return lam.copy()
+
+
+def _remember_poles(A: np.ndarray, lam: np.ndarray) -> None:
+    if A.flags.writeable or A.shape[0] > _HESSENBERG_MAX_STATES:
+        return   # a matrix that may still change, or a large one, is not kept
+    key = id(A)
+
+    def forget(ref, key=key):
+        with _POLES_LOCK:
+            if _POLES.get(key, (None,))[0] is ref:
+                del _POLES[key]
+
+    with _POLES_LOCK:
+        _POLES.pop(key, None)
+        _POLES[key] = (weakref.ref(A, forget), np.array(lam))
+        while len(_POLES) > _HESSENBERG_KEPT:
+            del _POLES[next(iter(_POLES))]
+
+
 def _choose(system: System, method: str, n_freq: int | None, A_own=None) -> SweepPlan:
     n, m, p = system.n_states, system.n_inputs, system.n_outputs
     A = np.asarray(system.A)
@@ -328,6 +376,7 @@ def _choose(system: System, method: str, n_freq: int | None, A_own=None) -> Swee
                              f"{cost_h:.2g} < {cost_s:.2g}")
     bal = _factors.Balanced(A)
     T, Z = _factors.real_schur(bal)
+    _remember_poles(own, _factors.schur_eigenvalues(T))   # the mode table's (schur_poles)
 
     def whole(part, kind):
         return _factors.FirstOrderFactors(bal, [part], kind)
