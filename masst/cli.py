@@ -122,6 +122,9 @@ def _add_report(add) -> None:
     _param_arg(sp)
     sp.add_argument("-o", "--output", required=True, metavar="DIR", help="report folder")
     _force_arg(sp, "folder")
+    sp.add_argument("--serial", action="store_true",
+                    help="draw the figures in this process, after the analyses (default: "
+                         "in a second process while the analyses run, on 2 or more CPUs)")
 
 
 def _add_components(add) -> None:

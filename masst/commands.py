@@ -241,14 +241,21 @@ def _report(args, out, assembly_path, parse_params) -> int:
 
     from .analyses import run_analyses
     from .io.outputs import check_output_folder
+    from .report.drawing import figure_drawer
     from .report.html import write_report
 
     _no_stdout(args, "a report folder")
     check_output_folder(args.output, force=args.force, what="report")  # before computing
-    asm = _load(args, assembly_path)
-    results = run_analyses(asm, parse_params(args.param))
-    index = write_report(results, Path(args.output), progress=not args.quiet and
-                         sys.stderr.isatty(), force=args.force, warn=_warning)
+    # the figure worker imports matplotlib while this process builds the model, and
+    # draws each analysis' figures while the next one runs
+    with figure_drawer(parallel=not args.serial) as drawer:
+        asm = _load(args, assembly_path)
+        if asm.analysis.loops:
+            drawer.preload("masst.report.loop_plots", "masst.stability.plots")
+        results = run_analyses(asm, parse_params(args.param), on_result=drawer.start)
+        index = write_report(results, Path(args.output), progress=not args.quiet and
+                             sys.stderr.isatty(), force=args.force, warn=_warning,
+                             drawer=drawer)
     out(f"wrote {index}")
     return 0
 

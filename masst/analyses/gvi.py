@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core.system import System
 from ..errors import ValidationError
-from .responses import responses_csv, responses_figure, responses_h5
+from .responses import responses_csv, responses_figure_job, responses_h5
 from .sweep import grid, with_parameters
 
 if TYPE_CHECKING:
@@ -556,9 +556,9 @@ def loads_section(asm, harmonic, hub_loads) -> list[str]:
 
 
 def html(run: GVIRun, asm) -> str:
-    """The section: weights, N_b/rev table, hub-load spectrum, peaks and the four figures."""
-    from ..report import plots
-    from ..report.html import escape, img, table
+    """The section's text: weights, N_b/rev table, hub-load spectrum, peaks (its four
+    figures: :func:`figure_jobs`)."""
+    from ..report.html import escape, table
 
     res, nb, fr = run.gvi, run.nb_rev, run.response
     parts = [f"<p class='meta'>GVI weights cC={res.weights.cvi:g}, cH={res.weights.hvi:g}, "
@@ -582,9 +582,26 @@ def html(run: GVIRun, asm) -> str:
     parts.append(table(["index", "peak", "at Hz"], [
         (n, f"{peaks.value[i]:.4e}", f"{peaks.freq_hz[i]:.2f}")
         for i, n in enumerate(peaks.names)]))
-    figs = [(plots.gvi_figure(res, nb), "GVI versus frequency with the conventional index"),
-            (plots.breakdown_figure(res, nb), "Stacked sub-index contributions"),
-            (plots.envelope_figure(res, nb), "Robust envelope with the dominant sub-index"),
-            responses_figure(fr, run.shown, fr.inputs[0], nb)]
-    parts.extend(img(png, alt) for png, alt in figs)
     return "\n".join(parts)
+
+
+def figure_jobs(run: GVIRun, asm=None) -> list:
+    """The section's figures (:class:`FigureJob <masst.report.drawing.FigureJob>` objects):
+    GVI with the conventional index, the stacked contributions, the robust envelope and
+    the Bode plot of the outputs."""
+    from ..report import plots
+    from ..report.drawing import FigureJob
+
+    res = run.gvi
+    nb, units = plots.nb_marker(run.nb_rev), res.units
+    w = res.weights.as_array()
+    bounded = None if res.bounded is None else (res.bounded.lower, res.bounded.upper)
+    return [FigureJob(plots.gvi_figure, (res.freq_hz, res.gvi, res.conventional, units, nb),
+                      "GVI versus frequency with the conventional index"),
+            FigureJob(plots.breakdown_figure,
+                      (res.freq_hz, [float(x) for x in w], [res.subindices[i] for i in range(4)],
+                       res.gvi, units, nb), "Stacked sub-index contributions"),
+            FigureJob(plots.envelope_figure, (res.freq_hz, res.gvi_min, res.gvi_max, bounded,
+                                              np.asarray(res.max_by), res.gvi, units, nb),
+                      "Robust envelope with the dominant sub-index"),
+            responses_figure_job(run.response, run.shown, run.response.inputs[0], run.nb_rev)]

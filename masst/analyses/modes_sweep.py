@@ -147,31 +147,33 @@ def write_h5(ms: ModesSweep, group) -> None:
     group["modes_sweep/min_damping"] = ms.min_damping
 
 
-def figure(ms: ModesSweep, unit: str) -> bytes:
-    """Damping ratio of every mode versus the parameter (in ``unit``)."""
+def figure_job(ms: ModesSweep, unit: str):
+    """Damping ratio of every mode versus the parameter (in ``unit``): a
+    :class:`FigureJob <masst.report.drawing.FigureJob>`."""
     from ..io.units import convert, si_unit
     from ..report import plots
+    from ..report.drawing import FigureJob
 
     x = np.array([convert(v, si_unit(unit), unit) for v in ms.values]) if unit else ms.values
-    fig, ax = plots.figure(8.0, 4.0)
-    for v, p in zip(x, ms.poles, strict=True):
-        osc = p[(p.imag > 1e-9)]
-        ax.scatter(np.full(osc.size, v), -osc.real / np.abs(osc), s=5, color="#1f77b4")
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel(f"{ms.parameter} [{unit or 'SI'}]")
-    ax.set_ylabel("damping ratio of each mode")
-    ax.set_ylim(-0.2, 0.5)
-    ax.set_title(f"Modal damping versus {ms.parameter} (negative: unstable)")
-    ax.grid(True, alpha=0.3)
-    return plots.figure_png(fig)
+    return FigureJob(plots.modes_damping_figure, (x, list(ms.poles), ms.parameter, unit),
+                     f"Modal damping versus {ms.parameter}")
+
+
+def figure(ms: ModesSweep, unit: str) -> bytes:
+    """:func:`figure_job` drawn here (PNG)."""
+    return figure_job(ms, unit).png()
 
 
 def html(ms: ModesSweep, asm) -> str:
-    """The section: the stable/unstable verdict and the damping figure."""
-    from ..report.html import escape, img
+    """The section's text: the stable/unstable verdict (its figure: :func:`figure_jobs`)."""
+    from ..report.html import escape
 
     unit = asm.parameters[ms.parameter].unit
     verdict = modes_sweep_table(ms, unit)[-1]
     return "\n".join([f"<h2>Stability versus {escape(ms.parameter)}</h2>",
-                      f"<p>{escape(verdict)}.</p>",
-                      img(figure(ms, unit), f"Modal damping versus {ms.parameter}")])
+                      f"<p>{escape(verdict)}.</p>"])
+
+
+def figure_jobs(ms: ModesSweep, asm) -> list:
+    """The damping figure, in the parameter's unit."""
+    return [figure_job(ms, asm.parameters[ms.parameter].unit)]

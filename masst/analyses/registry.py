@@ -55,8 +55,10 @@ class Analysis:
         Defines ``run(assembly, model, parameters) -> result`` on a model built
         from the assembly with ``parameters``; ``lines(result, assembly) -> list
         of str`` (the terminal table); ``write_csv(result, folder) -> file names``;
-        ``write_h5(result, h5py group)``; ``html(result, assembly) -> str`` (its
-        section of the report page).
+        ``write_h5(result, h5py group)``; ``html(result, assembly) -> str`` (the
+        text of its section of the report page) and, where it has figures,
+        ``figure_jobs(result, assembly)`` (a list of
+        :class:`~masst.report.drawing.FigureJob`, shown after the text).
     """
 
     name: str
@@ -87,8 +89,14 @@ class Analysis:
         self.module.write_h5(result, group)
 
     def html(self, result, asm) -> str:
-        """Report section of ``result``."""
+        """Report section of ``result``: its text (its figures: :meth:`figures`)."""
         return self.module.html(result, asm)
+
+    def figures(self, result, asm) -> list:
+        """The figures of the report section of ``result``, to draw
+        (:class:`~masst.report.drawing.FigureJob` objects, in page order)."""
+        fn = getattr(self.module, "figure_jobs", None)
+        return [] if fn is None else list(fn(result, asm))
 
     def prefetch(self, result) -> None:
         """Start computing what :meth:`html` will need of ``result`` in the background
@@ -168,7 +176,7 @@ class AnalysisResults:
 
 def run_analyses(asm, parameters: Mapping | None = None, *, model: System | None = None,
                  given: Mapping | None = None, names=None,
-                 responses: Mapping | None = None) -> AnalysisResults:
+                 responses: Mapping | None = None, on_result=None) -> AnalysisResults:
     """Build ``asm`` once (unless ``model`` is given) and run every configured analysis on it.
 
     Parameters
@@ -186,6 +194,9 @@ def run_analyses(asm, parameters: Mapping | None = None, *, model: System | None
     responses : mapping, optional
         Sweeps of ``model`` already computed, by analysis name (the batch runner
         sweeps the models of a task together and passes each its ``gvi`` sweep).
+    on_result : callable, optional
+        ``on_result(analysis, result, assembly)`` as soon as each result is ready
+        (the report starts drawing its figures while the next analysis runs).
     """
     parameters = dict(parameters or {})
     asm = with_parameters(asm, **parameters)
@@ -199,4 +210,6 @@ def run_analyses(asm, parameters: Mapping | None = None, *, model: System | None
             continue
         results[a.name] = given[a.name] if a.name in given else \
             a.run(asm, model, parameters, response=responses.get(a.name))
+        if on_result is not None:
+            on_result(a, results[a.name], asm)
     return AnalysisResults(asm, model, parameters, results)

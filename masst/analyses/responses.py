@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Responses", "run", "lines", "write_csv", "write_h5", "html",
-           "responses_csv", "responses_h5", "responses_figure"]
+           "responses_csv", "responses_h5", "responses_figure", "responses_figure_job"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,14 +73,24 @@ def responses_h5(fr, group, outputs, inp) -> None:
         group[f"responses/{n}"] = fr.get(n, inp)
 
 
-def responses_figure(fr, outputs, inp, nb=None) -> tuple[bytes, str]:
-    """The Bode plot (magnitude and phase) and its caption."""
+def responses_figure_job(fr, outputs, inp, nb=None):
+    """The Bode plot (magnitude and phase) of ``outputs`` per unit ``inp``, N_b/rev marked
+    (``nb``: an N_b/rev summary, or None): a :class:`FigureJob
+    <masst.report.drawing.FigureJob>`."""
     from ..report import plots
+    from ..report.drawing import FigureJob
 
     values = {n: fr.get(n, inp) for n in outputs}
     unit = fr.output_units[fr.outputs.index(outputs[0])] if outputs else ""
-    return (plots.response_figure(fr.freq_hz, values, inp, f"{unit}/{fr.input_units[0]}", nb),
-            "Bode plot of the outputs: magnitude and phase")
+    return FigureJob(plots.response_figure, (fr.freq_hz, values, inp,
+                                             f"{unit}/{fr.input_units[0]}", plots.nb_marker(nb)),
+                     "Bode plot of the outputs: magnitude and phase")
+
+
+def responses_figure(fr, outputs, inp, nb=None) -> tuple[bytes, str]:
+    """:func:`responses_figure_job` drawn here: the PNG and its caption."""
+    job = responses_figure_job(fr, outputs, inp, nb)
+    return job.png(), job.alt
 
 
 def write_csv(result: Responses, folder) -> list[str]:
@@ -95,8 +105,10 @@ def write_h5(result: Responses, group) -> None:
 
 
 def html(result: Responses, asm) -> str:
-    """The section: heading and the Bode plot."""
-    from ..report.html import img
+    """The section's heading (its figure: :func:`figure_jobs`)."""
+    return "<h2>Frequency responses</h2>"
 
-    png, alt = responses_figure(result.response, result.shown, result.input)
-    return "<h2>Frequency responses</h2>\n" + img(png, alt)
+
+def figure_jobs(result: Responses, asm=None) -> list:
+    """The Bode plot of the shown outputs."""
+    return [responses_figure_job(result.response, result.shown, result.input)]

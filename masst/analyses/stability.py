@@ -23,7 +23,8 @@ if TYPE_CHECKING:
     from ..stability import PopulationStudy
 
 __all__ = ["LoopSpec", "LoopAssessment", "run_stability", "stability_of_model", "loop_blocks",
-           "stability_table", "prefetch",
+           "stability_table", "prefetch", "figures", "loop_figures", "figure_jobs",
+           "critical_figure_jobs", "loop_figure_jobs",
            "run", "lines", "write_csv", "write_h5", "html", "records"]
 
 
@@ -145,30 +146,33 @@ def write_h5(rows, group) -> None:
         g["critical_gear_ratio"] = np.array([crit[row.pilot] for row in st.rows])
 
 
-def figures(rows) -> list[tuple[bytes, str]]:
-    """Critical gear ratio per pilot, one bar chart per loop."""
+def critical_figure_jobs(rows) -> list:
+    """Critical gear ratio per pilot, one bar chart per loop (:class:`FigureJob
+    <masst.report.drawing.FigureJob>` objects)."""
     from ..report import plots
+    from ..report.drawing import FigureJob
 
-    out = []
-    for r in rows:
-        names = [c.pilot.split("/", 1)[-1] for c in r.study.critical]
-        fig, ax = plots.figure(7.0, 3.2)
-        plots.fixed_margins(fig, left=plots.text_width_in(names) + 0.25)
-        vals = [c.critical_gear_ratio for c in r.study.critical]
-        ax.barh(names, [v if np.isfinite(v) else 0.0 for v in vals], color="#1f77b4")
-        for g in r.study.gear_ratios:
-            ax.axvline(g, color="0.6", lw=0.8, ls=":")
-        ax.set_xlabel("critical gear ratio G_crit")
-        ax.set_title(f"{r.name}: critical gear ratio per pilot")
-        ax.grid(True, axis="x", alpha=0.3)
-        out.append((plots.figure_png(fig, tight=False),
-                    f"Critical gear ratio per pilot ({r.name})"))
-    return out
+    return [FigureJob(plots.critical_gear_ratio_figure,
+                      (r.name, [c.pilot.split("/", 1)[-1] for c in r.study.critical],
+                       [c.critical_gear_ratio for c in r.study.critical],
+                       list(r.study.gear_ratios)),
+                      f"Critical gear ratio per pilot ({r.name})") for r in rows]
+
+
+def figures(rows) -> list[tuple[bytes, str]]:
+    """Critical gear ratio per pilot, one bar chart per loop: ``(png, caption)``."""
+    return [(job.png(), job.alt) for job in critical_figure_jobs(rows)]
+
+
+def figure_jobs(rows, asm=None) -> list:
+    """The section's figures: :func:`critical_figure_jobs`, then :func:`loop_figure_jobs`."""
+    return critical_figure_jobs(rows) + loop_figure_jobs(rows)
 
 
 def html(rows, asm) -> str:
-    """The section: one margins table per loop, then the critical gear ratio charts."""
-    from ..report.html import escape, img, table
+    """The section's text: one margins table per loop (its figures:
+    :func:`figure_jobs`)."""
+    from ..report.html import escape, table
 
     parts = ["<h2>Pilot-vehicle stability</h2>",
              "<p>Loop transfer function L = -H<sub>plant</sub> G H<sub>BDFT</sub>, "
@@ -193,8 +197,6 @@ def html(rows, asm) -> str:
                      f"{escape(r.measurement)}</h3>")
         parts.append(table(head, body))
         parts.extend(f"<p>{escape(c.pilot)}: {escape(c.note)}</p>" for c in st.critical if c.note)
-    parts.extend(img(png, alt) for png, alt in figures(rows))
-    parts.extend(img(png, alt) for png, alt in loop_figures(rows))
     return "\n".join(parts)
 
 
@@ -270,40 +272,39 @@ def _loop_curves(r: LoopAssessment, g0: float, first: str, gain_max: float, mark
     return curves, root_locus(unit[first], gain_max, include_gains=marks)
 
 
-def loop_figures(rows) -> list[tuple[bytes, str]]:
+def loop_figure_jobs(rows) -> list:
     """Per loop: the Nyquist plot of every pilot's loop at the first gear ratio (critical
-    point -1), and the root locus of the first pilot's loop over the gear ratio.
+    point -1), and the root locus of the first pilot's loop over the gear ratio
+    (:class:`FigureJob <masst.report.drawing.FigureJob>` objects; their data are
+    computed here).
 
     The curves are those the margins were computed from (the study's refined grids) and
     the root locus starts from the study's minimal loop: nothing is decomposed again.
     """
-    from ..report import plots
-    from ..stability.plots import plot_nyquist_curves, plot_root_locus
+    from ..report import loop_plots
+    from ..report.drawing import FigureJob
 
     out = []
     for r in rows:
         if r.plant is None or not r.pilots:
             continue
         g0, first, crit, marks, curves, locus = _collect(r)
-        fig, ax = plots.figure(7.0, 4.8)
-        plot_nyquist_curves({n.split("/", 1)[-1]: v for n, v in curves.items()}, ax)
-        ax.set_title(f"{r.name}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",
-                     fontsize=10)
-        out.append((plots.figure_png(fig, tight=False), f"Nyquist plot of the loop {r.name} at "
-                    f"gear ratio {g0:g}, one curve per pilot; the loop is stable while the curves "
-                    f"do not encircle the critical point -1"))
+        out.append(FigureJob(
+            loop_plots.nyquist_figure,
+            (r.name, g0, {n.split("/", 1)[-1]: v for n, v in curves.items()}),
+            f"Nyquist plot of the loop {r.name} at gear ratio {g0:g}, one curve per pilot; "
+            f"the loop is stable while the curves do not encircle the critical point -1"))
         shown = [g0] + ([crit] if np.isfinite(crit) else [])
-        fig, ax = plots.figure(7.0, 4.8)
-        plot_root_locus(locus, ax=ax, mark_gains=shown, title=f"{r.name}: root locus over "
-                        f"the gear ratio ({first.split('/', 1)[-1]})")
-        ax.title.set_fontsize(10)
-        # zoom on the crossing: poles far in the left half-plane would squash the view
-        f_c = r.study.critical[0].freq_hz
-        top = 3.0 * f_c if np.isfinite(f_c) and f_c > 0 else 30.0
-        ax.set_ylim(-0.05 * top, top)
-        ax.set_xlim(-0.5 * top, 0.25 * top)
-        out.append((plots.figure_png(fig, tight=False), f"Root locus of the loop {r.name} over "
-                    f"the gear ratio G from 0 to {1.5 * max(marks):.3g} for the pilot {first} (upper "
-                    f"half-plane, near the crossing); diamonds at G = {g0:g}" +
-                    (f" and at G_crit = {crit:.3g}" if np.isfinite(crit) else "")))
+        out.append(FigureJob(
+            loop_plots.root_locus_figure,
+            (r.name, first.split("/", 1)[-1], locus, shown, r.study.critical[0].freq_hz),
+            f"Root locus of the loop {r.name} over the gear ratio G from 0 to "
+            f"{1.5 * max(marks):.3g} for the pilot {first} (upper half-plane, near the "
+            f"crossing); diamonds at G = {g0:g}" +
+            (f" and at G_crit = {crit:.3g}" if np.isfinite(crit) else "")))
     return out
+
+
+def loop_figures(rows) -> list[tuple[bytes, str]]:
+    """:func:`loop_figure_jobs` drawn here: ``(png, caption)``."""
+    return [(job.png(), job.alt) for job in loop_figure_jobs(rows)]

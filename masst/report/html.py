@@ -66,7 +66,7 @@ def page_head(title: str) -> str:
 
 
 def write_report(results, out_dir: Path, progress: bool = False, force: bool = False,
-                 warn=None) -> Path:
+                 warn=None, drawer=None) -> Path:
     """Write the report of ``results`` to ``out_dir``.
 
     ``out_dir`` follows the output-folder rule of :mod:`masst.io.outputs`: it may
@@ -88,6 +88,10 @@ def write_report(results, out_dir: Path, progress: bool = False, force: bool = F
         files are left alone).
     warn : callable, optional
         ``warn(text)`` with the warning of an unstable model.
+    drawer : SerialDrawer or WorkerDrawer, optional
+        Draws the figures (:mod:`masst.report.drawing`; default: here, one after the
+        other). Figures it was given already (``run_analyses(...,
+        on_result=drawer.start)``) are not drawn again.
 
     Returns
     -------
@@ -102,7 +106,10 @@ def write_report(results, out_dir: Path, progress: bool = False, force: bool = F
     """
     from tqdm import tqdm
 
+    from .drawing import SerialDrawer
+
     check_output_folder(out_dir, force=force, what="report")
+    drawer = SerialDrawer() if drawer is None else drawer
     asm, model = results.assembly, results.model
     items = results.items()
     fr = results.response
@@ -125,23 +132,28 @@ def write_report(results, out_dir: Path, progress: bool = False, force: bool = F
     if results.parameters:
         parts.append("<p class='meta'>Parameters set: " + escape(
             ", ".join(f"{k}={v}" for k, v in results.parameters.items())) + "</p>")
-    for a, result in items:   # e.g. the root locus, computed while the GVI figures draw
-        a.prefetch(result)
+    if not drawer.parallel:   # e.g. the root locus, computed while the GVI figures draw
+        for a, result in items:
+            a.prefetch(result)
+    sections = []
     for a, result in items:
         bar.set_postfix_str(a.name)
-        parts.append(a.html(result, asm))
+        sections.append((a.html(result, asm), drawer.figures(a, result, asm)))
         bar.update(1)
-    parts.append("<p class='meta'>The CSV files and report.h5 beside this page hold every "
-                 "number plotted.</p>")
-    parts.append("</body></html>")
     with owned_folder(Path(out_dir), "report", force=force, what="report") as tmp:
-        for a, result in items:
+        for a, result in items:   # while the figures are drawn
             a.write_csv(result, tmp)
         with write_h5(tmp / "report.h5") as f:
             f.attrs["assembly"] = asm.name
             f.attrs["masst_version"] = __version__
             for a, result in items:
                 a.write_h5(result, f)
+        for text, figures in sections:
+            parts.append(text)
+            parts.extend(img(future.result(), alt) for future, alt in figures)
+        parts.append("<p class='meta'>The CSV files and report.h5 beside this page hold "
+                     "every number plotted.</p>")
+        parts.append("</body></html>")
         (tmp / "index.html").write_text("\n".join(parts), encoding="utf-8")
         bar.update(1)
     bar.close()

@@ -1,7 +1,9 @@
 """Figures of the GVI report (matplotlib, Agg backend, returned as PNG bytes).
 
-Every function takes plain result objects and returns the PNG of one figure;
-the data plotted are exactly the arrays the report also writes to CSV/HDF5.
+Every figure function takes plain values (arrays, numbers, strings: what a
+:class:`~masst.report.drawing.FigureJob` carries to the process that draws it) and
+returns the PNG of one figure; the data plotted are exactly the arrays the report
+also writes to CSV/HDF5. This module imports only numpy and, when drawing, matplotlib.
 
 Each figure is drawn once: the report's figures have fixed margins
 (:func:`fixed_margins`) instead of a layout pass or ``bbox_inches="tight"``, which both
@@ -18,6 +20,7 @@ import re
 import numpy as np
 
 __all__ = ["gvi_figure", "breakdown_figure", "envelope_figure", "response_figure",
+           "modes_damping_figure", "critical_gear_ratio_figure", "nb_marker",
            "convergence_figure", "figure_png", "figure", "fixed_margins", "plain_power_label",
            "text_width_in"]
 
@@ -130,77 +133,89 @@ def figure_png(fig, tight: bool = True) -> bytes:
     return buf.getvalue()
 
 
-def _nb_marker(ax, nb_rev):
-    if nb_rev is not None:
-        ax.axvline(nb_rev.freq_hz, color="k", ls="--", lw=1.0,
-                   label=f"N_b/rev {nb_rev.freq_hz:.2f} Hz")
-        ax.axvspan(*nb_rev.band_hz, color="k", alpha=0.07)
+def nb_marker(nb_rev) -> tuple[float, tuple[float, float]] | None:
+    """``(freq_hz, (low_hz, high_hz))`` of an N_b/rev summary (None: none), as the
+    figures take it."""
+    if nb_rev is None:
+        return None
+    return float(nb_rev.freq_hz), (float(nb_rev.band_hz[0]), float(nb_rev.band_hz[1]))
 
 
-def gvi_figure(result, nb_rev=None, units: str = "") -> bytes:
-    """GVI versus frequency with the conventional index (cC = 1) and N_b/rev."""
+def _nb_marker(ax, nb):
+    if nb is not None:
+        freq_hz, band_hz = nb
+        ax.axvline(freq_hz, color="k", ls="--", lw=1.0, label=f"N_b/rev {freq_hz:.2f} Hz")
+        ax.axvspan(*band_hz, color="k", alpha=0.07)
+
+
+def gvi_figure(freq_hz, gvi, conventional, units: str = "", nb=None) -> bytes:
+    """GVI versus frequency with the conventional index (cC = 1) and N_b/rev
+    (``nb``: :func:`nb_marker`)."""
     fig, ax = figure()
-    ax.semilogy(result.freq_hz, result.gvi, color="k", lw=2.0, label="GVI")
-    ax.semilogy(result.freq_hz, result.conventional, color=_COLORS["cvi"], lw=1.2, ls="-.",
+    ax.semilogy(freq_hz, gvi, color="k", lw=2.0, label="GVI")
+    ax.semilogy(freq_hz, conventional, color=_COLORS["cvi"], lw=1.2, ls="-.",
                 label="conventional index (cC = 1)")
-    _nb_marker(ax, nb_rev)
+    _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"index [{units or result.units or '-'}]")
+    ax.set_ylabel(f"index [{units or '-'}]")
     ax.set_title("Generalized Vibration Index")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return figure_png(fig, tight=False)
 
 
-def breakdown_figure(result, nb_rev=None) -> bytes:
-    """Stacked weighted contributions ``c_i index_i`` whose sum is the GVI."""
+def breakdown_figure(freq_hz, weights, subindices, gvi, units: str = "", nb=None) -> bytes:
+    """Stacked weighted contributions ``c_i index_i`` (``weights`` c_C, c_H, c_V, c_F and
+    the four ``subindices``) whose sum is the GVI."""
     fig, ax = figure()
-    w = result.weights.as_array()
-    parts = [w[i] * result.subindices[i] for i in range(4)]
+    parts = [weights[i] * subindices[i] for i in range(4)]
     names = ("cvi", "hvi", "vvi", "fvi")
-    ax.stackplot(result.freq_hz, *parts, labels=[f"{_LABELS[n]} x {w[i]:g}" for i, n in
-                                                 enumerate(names)],
+    ax.stackplot(freq_hz, *parts, labels=[f"{_LABELS[n]} x {weights[i]:g}" for i, n in
+                                          enumerate(names)],
                  colors=[_COLORS[n] for n in names], alpha=0.8)
-    ax.plot(result.freq_hz, result.gvi, color="k", lw=1.0, label="GVI")
-    _nb_marker(ax, nb_rev)
+    ax.plot(freq_hz, gvi, color="k", lw=1.0, label="GVI")
+    _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"weighted contribution [{result.units or '-'}]")
+    ax.set_ylabel(f"weighted contribution [{units or '-'}]")
     ax.set_title("GVI breakdown by sub-index")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     return figure_png(fig, tight=False)
 
 
-def envelope_figure(result, nb_rev=None) -> bytes:
-    """Robust envelope over all weight sets, coloured by the sub-index setting the max."""
+def envelope_figure(freq_hz, gvi_min, gvi_max, bounded, max_by, gvi, units: str = "",
+                    nb=None) -> bytes:
+    """Robust envelope over all weight sets (``bounded``: the bounded-weight envelope's
+    ``(lower, upper)``, or None), coloured by the sub-index setting the max (``max_by``:
+    its name per frequency)."""
     fig, ax = figure()
-    ax.fill_between(result.freq_hz, result.gvi_min, result.gvi_max, color="0.85",
+    ax.fill_between(freq_hz, gvi_min, gvi_max, color="0.85",
                     label="robust envelope (all weights)")
-    if result.bounded is not None:
-        ax.fill_between(result.freq_hz, result.bounded.lower, result.bounded.upper,
+    if bounded is not None:
+        ax.fill_between(freq_hz, bounded[0], bounded[1],
                         color="0.6", alpha=0.6, label="bounded-weight envelope")
-    by = np.asarray(result.max_by)
+    by = np.asarray(max_by)
     for name in ("cvi", "hvi", "vvi", "fvi"):
         mask = by == name
         if mask.any():
-            ax.scatter(result.freq_hz[mask], result.gvi_max[mask], s=6, color=_COLORS[name],
+            ax.scatter(freq_hz[mask], gvi_max[mask], s=6, color=_COLORS[name],
                        label=f"max set by {_LABELS[name]}")
-    ax.plot(result.freq_hz, result.gvi, color="k", lw=1.0, label="GVI")
+    ax.plot(freq_hz, gvi, color="k", lw=1.0, label="GVI")
     ax.set_yscale("log")
-    _nb_marker(ax, nb_rev)
+    _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"index [{result.units or '-'}]")
+    ax.set_ylabel(f"index [{units or '-'}]")
     ax.set_title("Robust GVI envelope and dominant sub-index")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=7)
     return figure_png(fig, tight=False)
 
 
-def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev=None) -> bytes:
+def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb=None) -> bytes:
     """Bode plot of each output per unit input: magnitude and phase (deg, unwrapped).
 
     ``responses`` maps output names to complex responses (magnitudes alone, real
-    and non-negative, give the magnitude panel only).
+    and non-negative, give the magnitude panel only); ``nb``: :func:`nb_marker`.
     """
     from matplotlib.figure import Figure
 
@@ -211,7 +226,7 @@ def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev
     ax = axes[0]
     for name, h in values.items():
         ax.semilogy(freq_hz, np.abs(h), lw=1.0, label=name)
-    _nb_marker(ax, nb_rev)
+    _nb_marker(ax, nb)
     ax.set_ylabel(f"|response| [{unit or '-'}]")
     ax.set_title(f"Responses per unit {input_name}")
     ax.grid(True, which="both", alpha=0.3)
@@ -220,10 +235,45 @@ def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb_rev
         ax = axes[1]
         for name, h in values.items():
             ax.plot(freq_hz, np.degrees(np.unwrap(np.angle(h))), lw=1.0, label=name)
-        _nb_marker(ax, nb_rev)
+        _nb_marker(ax, nb)
         ax.set_ylabel("phase (deg)")
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("frequency (Hz)")
+    return figure_png(fig, tight=False)
+
+
+def modes_damping_figure(values, poles, parameter: str, unit: str) -> bytes:
+    """Damping ratio of every oscillatory pole (``poles[i]``: rad/s) versus the parameter's
+    ``values`` (in ``unit``; empty: SI)."""
+    fig, ax = figure(8.0, 4.0)
+    for v, p in zip(values, poles, strict=True):
+        osc = p[(p.imag > 1e-9)]
+        ax.scatter(np.full(osc.size, v), -osc.real / np.abs(osc), s=5, color="#1f77b4")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel(f"{parameter} [{unit or 'SI'}]")
+    ax.set_ylabel("damping ratio of each mode")
+    ax.set_ylim(-0.2, 0.5)
+    ax.set_title(f"Modal damping versus {parameter} (negative: unstable)")
+    ax.grid(True, alpha=0.3)
+    return figure_png(fig)
+
+
+def critical_gear_ratio_figure(loop: str, pilots, values, gear_ratios) -> bytes:
+    """Bar chart of the critical gear ratio of each pilot (infinite: drawn as 0), the
+    loop's table gear ratios dotted.
+
+    >>> critical_gear_ratio_figure("bounce", ["a", "b"], [2.0, float("inf")],
+    ...                            [1.0])[:4] == b"\\x89PNG"
+    True
+    """
+    fig, ax = figure(7.0, 3.2)
+    fixed_margins(fig, left=text_width_in(pilots) + 0.25)
+    ax.barh(list(pilots), [v if np.isfinite(v) else 0.0 for v in values], color="#1f77b4")
+    for g in gear_ratios:
+        ax.axvline(g, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("critical gear ratio G_crit")
+    ax.set_title(f"{loop}: critical gear ratio per pilot")
+    ax.grid(True, axis="x", alpha=0.3)
     return figure_png(fig, tight=False)
 
 
