@@ -406,3 +406,25 @@ def test_result_type():
     fr = frequency_response(stable_system(2, 1, 1, 0), [1.0])
     assert isinstance(fr, FrequencyResponse)
     assert not fr.response.flags.writeable
+
+
+def test_the_poles_of_every_model_a_batch_task_swept_are_kept(monkeypatch):
+    # a batch task sweeps its models (up to 16 by default, more when asked), then works out
+    # each one's indices and band modes: the poles of all of them stay (a few kB each)
+    from masst.sweep import _factors, plan
+
+    rng = np.random.default_rng(3)
+    models = []
+    for k in range(40):
+        A = -np.eye(6) * (1.0 + k) + 0.1 * rng.standard_normal((6, 6))
+        models.append(System(A, np.ones((6, 1)), np.ones((1, 6)), np.zeros((1, 1)),
+                             inputs=["u"], outputs=["y"], name=f"m{k}"))
+    frequency_response_batch(models, np.linspace(0.1, 10.0, 603), method="schur")
+    calls = []
+    real = _factors.real_schur
+    monkeypatch.setattr(_factors, "real_schur", lambda bal: calls.append(1) or real(bal))
+    for m in models:
+        lam = plan.schur_poles(m.A)
+        np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(np.linalg.eigvals(m.A)),
+                                   rtol=1e-12)
+    assert calls == []

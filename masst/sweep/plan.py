@@ -303,6 +303,8 @@ def _hessenberg_factors(A: np.ndarray) -> _factors.HessenbergFactors:
 
 _POLES: dict = {}   # id(A) -> (weak reference to A, its eigenvalues from the Schur form)
 _POLES_LOCK = threading.Lock()
+# a few kB each: more than the models a batch task sweeps before it computes their indices
+_POLES_KEPT = 256
 
 
 def schur_poles(A: np.ndarray) -> np.ndarray:
@@ -312,7 +314,7 @@ def schur_poles(A: np.ndarray) -> np.ndarray:
     A sweep that took one of those paths on this (read-only) ``A`` left them behind: the
     same computation on the same matrix, so the numbers are those of a fresh one, bit
     for bit, and after the sweep of a model its poles cost nothing (the mode table of
-    the operating band asks for them). Kept while ``A`` lives (the last few matrices).
+    the operating band asks for them). Kept while ``A`` lives (the last 256 matrices).
 
     Examples
     --------
@@ -333,8 +335,8 @@ def schur_poles(A: np.ndarray) -> np.ndarray:
 
 
 def _remember_poles(A: np.ndarray, lam: np.ndarray) -> None:
-    if A.flags.writeable or A.shape[0] > _HESSENBERG_MAX_STATES:
-        return   # a matrix that may still change, or a large one, is not kept
+    if A.flags.writeable:
+        return   # a matrix that may still change is not kept
     key = id(A)
 
     def forget(ref, key=key):
@@ -345,7 +347,7 @@ def _remember_poles(A: np.ndarray, lam: np.ndarray) -> None:
     with _POLES_LOCK:
         _POLES.pop(key, None)
         _POLES[key] = (weakref.ref(A, forget), np.array(lam))
-        while len(_POLES) > _HESSENBERG_KEPT:
+        while len(_POLES) > _POLES_KEPT:
             del _POLES[next(iter(_POLES))]
 
 
