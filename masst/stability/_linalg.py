@@ -29,7 +29,8 @@ from ..core.eigen_bounds import at_origin as origin_mask
 from ..errors import AlgebraicLoopError
 from ._eig import lower_hessenberg_eigvals
 
-__all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "closed_loop_matrix",
+__all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "exact_evaluator",
+           "closed_loop_matrix",
            "closed_loop_eigvals", "at_origin", "transmission_zeros"]
 
 _CHUNK_ELEMENTS = 2_000_000  # complex entries per batch of (s I - H) matrices (32 MB)
@@ -354,6 +355,31 @@ def _structural_part(A: np.ndarray, B: np.ndarray, C: np.ndarray):
         if not removed:
             break
     return A, B, C, fixed
+
+
+def exact_evaluator(A, B, C, D) -> HessenbergEvaluator:
+    """Point evaluator of ``C (s I - A)^-1 B + D`` accurate to the model's own rounding.
+
+    The loop without the states that are removed by structure alone
+    (:func:`_structural_part`: no tolerance, the transfer function is unchanged),
+    balanced by LAPACK's dgebal without permutation (powers of 2: exact), then reduced
+    to Hessenberg form once. The minimal part's evaluator is not that accurate: its
+    staircases are orthogonal transformations of the unbalanced model, backward stable
+    only in norm (``eps |A|``, about 1e-9 absolute on the reference helicopter, whose
+    stiff states make ``|A|`` 8e6 while its flight-mechanics entries are below 1), and
+    its rank decisions drop couplings up to ``rtol |A|``. On the reference helicopter's
+    pilot loops that made ``L(jw)`` wrong by 4e-9 relative at 3 Hz and 1e-7 at 0.2 Hz
+    against a 40-digit evaluation, and the error changed with every BLAS kernel; this
+    evaluator is within 1e-13 at 3 Hz and 5e-12 at 0.2 Hz there.
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    C = np.asarray(C, dtype=float)
+    A, B, C, _ = _structural_part(A, B, C)
+    if A.shape[0]:
+        _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+        A, B, C = A * scale[None, :] / scale[:, None], B / scale[:, None], C * scale[None, :]
+    return HessenbergEvaluator(A, B, C, D)
 
 
 def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:

@@ -199,7 +199,8 @@ def _critical_of(lp: _Loop, phase_crossings, lo: float, hi: float,
     mp = lp.mp
     kcs = [c.gain_margin for c in phase_crossings if np.isfinite(c.gain_margin)]
     rhp = tuple(complex(p) for p in lp.poles if p.real > 0)
-    fast = _critical_from_crossings(mp, kcs, lo, hi, known)
+    freqs = {c.gain_margin: c.freq_hz for c in phase_crossings if np.isfinite(c.gain_margin)}
+    fast = _critical_from_crossings(mp, kcs, lo, hi, known, freqs)
     if fast is not None:
         return dataclasses.replace(fast, open_loop_unstable_poles=rhp)
     alpha = _abscissa_fn(mp)
@@ -234,7 +235,8 @@ _CHECK = 1e-6
 
 
 def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float, hi: float,
-                             known: Mapping[float, float] | None = None) -> CriticalGains | None:
+                             known: Mapping[float, float] | None = None,
+                             freqs: Mapping[float, float] | None = None) -> CriticalGains | None:
     """Stability changes at the phase-crossing gains, checked on the eigenvalues.
 
     Between two candidate gains no closed-loop pole meets the imaginary axis,
@@ -245,6 +247,11 @@ def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float, hi: f
     The stability at the ends of the range is that of any gain between the end and the
     nearest candidate (the checks beside it included): a gain of ``known`` (gain ->
     spectral abscissa) that lies there stands for the end, and saves its eigenvalues.
+
+    ``freqs`` (candidate gain -> frequency of its phase crossing, Hz): a boundary's
+    ``freq_hz`` is that frequency (where ``k L(jw) = -1``, the pole on the axis is
+    ``jw``), found by root finding on ``L`` to 1e-14, rather than the imaginary part of
+    the computed eigenvalue (1e-9 on the reference helicopter, and kernel-dependent).
     """
     alpha = _abscissa_fn(mp)
     d = mp.D[0, 0]
@@ -279,8 +286,9 @@ def _critical_from_crossings(mp: MinimalPart, kcs: list[float], lo: float, hi: f
             return None
         if (above > 0) != unstable:
             pole = _lead_pole(mp, float(k))
+            f = (freqs or {}).get(float(k), abs(pole.imag) / (2 * np.pi))
             boundaries.append(GainBoundary(float(k), "unstable" if above > 0 else "stable", pole,
-                                           abs(pole.imag) / (2 * np.pi)))
+                                           float(f)))
             unstable = above > 0
     if (a_hi > 0) != unstable:
         return None

@@ -38,7 +38,14 @@ from ..core.frequency_grid import frequency_grid
 from ..core.system import System
 from ..errors import DimensionError, ValidationError
 from ._grid import feature_grid, feature_range, refine_grid
-from ._linalg import HessenbergEvaluator, at_origin, closed_loop_eigvals, minimal_part, transmission_zeros
+from ._linalg import (
+    HessenbergEvaluator,
+    at_origin,
+    closed_loop_eigvals,
+    exact_evaluator,
+    minimal_part,
+    transmission_zeros,
+)
 
 __all__ = ["Crossing", "Margins", "margins", "closed_loop_poles", "damping_ratio"]
 
@@ -264,6 +271,11 @@ class _Loop:
     :meth:`scaled` gives the loop times a gain from the same decompositions
     (minimal part, Hessenberg form, poles, zeros, search grids): a gear ratio
     scales the loop.
+
+    The grid is swept on the minimal part; every value a margin is read from (the
+    crossings, their brackets, the distance from -1) comes from :meth:`at`, the
+    balanced loop without its structural states (:func:`exact_evaluator`), whose
+    values do not depend on the rank decisions or on the rounding of the staircases.
     """
 
     def __init__(self, loop: System, rtol: float):
@@ -274,6 +286,7 @@ class _Loop:
         self.grids: dict = {}   # grid key -> _Grid of the unit-gain loop, shared when scaled
         self.mp = minimal_part(loop.A, loop.B, loop.C, loop.D, rtol)
         self.eval = HessenbergEvaluator(self.mp.A, self.mp.B, self.mp.C, self.mp.D)
+        self.exact = exact_evaluator(loop.A, loop.B, loop.C, loop.D)
         self.poles = self.mp.poles()
         self.zeros = transmission_zeros(self.mp.A, self.mp.B, self.mp.C, self.mp.D,
                                         poles=self.poles)
@@ -296,6 +309,7 @@ class _Loop:
         new.system, new.rtol, new.mp = self.system, self.rtol, mp
         new.gain, new.base, new.grids = float(gain), self, self.grids
         new.eval = self.eval.scaled(float(gain))
+        new.exact = self.exact.scaled(float(gain))
         new.poles, new.zeros = self.poles, self.zeros   # zeros of g L are those of L (g > 0)
         new.axis_tol, new.axis_poles = self.axis_tol, self.axis_poles
         return new
@@ -304,7 +318,8 @@ class _Loop:
         return self.eval(1j * np.atleast_1d(np.asarray(omega, dtype=float)))[0, 0]
 
     def at(self, omega: float) -> complex:
-        return complex(self.eval.point(1j * float(omega))[0, 0])
+        """``L(j omega)`` from the accurate evaluator (:func:`exact_evaluator`)."""
+        return complex(self.exact.point(1j * float(omega))[0, 0])
 
 
 #: Minimal loops with at least this many states are swept by :mod:`masst.sweep` on the
@@ -335,6 +350,17 @@ def _without_axis_poles(lp: _Loop, grid: np.ndarray) -> np.ndarray:
     for lam in lp.axis_poles:   # undamped poles: no grid point on them
         grid = grid[np.abs(grid - abs(lam.imag)) > 1e-9 * max(abs(lam), 1.0)]
     return grid
+
+
+def _off_axis_poles(lp: _Loop, roots: list[tuple[float, int]]) -> list[tuple[float, int]]:
+    """The roots not within the grid's distance of an undamped pole: a root finder that
+    converges onto such a pole follows the jump of ``L`` through it (the accurate
+    evaluator's realization places the pole a rounding off the axis, where ``L`` turns
+    through 180 deg at a magnitude of 1e15), not a crossing."""
+    if not lp.axis_poles.size:
+        return roots
+    keep = _without_axis_poles(lp, np.array([r for r, _ in roots], dtype=float))
+    return [rd for rd in roots if rd[0] in keep]
 
 
 def _grid_top(lp: _Loop, freq_hz) -> float | None:
@@ -388,12 +414,14 @@ def _unit_grid(lp: _Loop, freq_hz) -> _Grid:
     grid = _without_axis_poles(base, _raw_grid(base, freq_hz, top))
     vals = _grid_values(base, grid)
     if grid[0] == 0:  # L(0) of a real system is real: exact value, no spurious sign change
-        vals[0] = base.at(0.0).real
+        # from the minimal part: the loop with its rigid-body states is singular there
+        vals[0] = complex(base.eval.point(0.0)[0, 0]).real
     grid, vals = refine_grid(grid, vals, base, lambda v: v)
     # phase crossings: Im L / |L| = 0 where Re L < 0 (the same for every gain > 0)
     at = _memo(base.at)
-    phase_roots = tuple((r, d) for r, d in _roots(lambda x: (lambda v: v.imag / abs(v))(
-        at(x)), grid, _sin_phase(vals), _crosses_right_half(vals)) if at(r).real < 0)
+    phase_roots = tuple((r, d) for r, d in _off_axis_poles(base, _roots(
+        lambda x: (lambda v: v.imag / abs(v))(at(x)), grid, _sin_phase(vals),
+        _crosses_right_half(vals))) if at(r).real < 0)
     for arr in (grid, vals):
         arr.setflags(write=False)
     out = lp.grids[key] = _Grid(grid, vals, phase_roots)
@@ -558,7 +586,7 @@ def _margins_and_abscissa(lp: _Loop, freq_hz=None) -> tuple[Margins, float]:
     with np.errstate(divide="ignore"):
         logmag = np.log(np.abs(vals))
     at = _memo(lp.at)
-    gain_roots = _roots(lambda x: float(np.log(abs(at(x)))), grid, logmag)
+    gain_roots = _off_axis_poles(lp, _roots(lambda x: float(np.log(abs(at(x)))), grid, logmag))
     crossings = [Crossing("gain", r / (2 * np.pi), at(r), d) for r, d in gain_roots]
     crossings += _phase_crossings(lp, ug, vals)
     crossings.sort(key=lambda c: (c.freq_hz, c.kind))
@@ -578,16 +606,7 @@ def _margins_and_abscissa(lp: _Loop, freq_hz=None) -> tuple[Margins, float]:
     else:
         pm, f_gc, dm = float("inf"), float("nan"), float("inf")
 
-    # smallest distance from -1, refined between the neighbours of the grid minimum
-    dist = np.abs(1.0 + vals)
-    i = int(np.nanargmin(dist))
-    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    sm, f_sm = float(dist[i]), float(grid[i] / (2 * np.pi))
-    if hi > lo:
-        res = scipy.optimize.minimize_scalar(lambda x: abs(1.0 + at(x)), bounds=(lo, hi),
-                                             method="bounded", options={"xatol": 1e-12 * hi})
-        if res.fun < sm:
-            sm, f_sm = float(res.fun), float(res.x / (2 * np.pi))
+    sm, f_sm = _stability_margin(grid, vals, at)
 
     n_rhp = int(np.sum(lp.poles.real > lp.axis_tol))
     encirclements = _encirclements(lp, phases, sm)
@@ -610,6 +629,45 @@ def _margins_and_abscissa(lp: _Loop, freq_hz=None) -> tuple[Margins, float]:
         open_loop_rhp_poles=n_rhp, encirclements=encirclements, stable=stable,
         freq_range_hz=(float(grid[0] / (2 * np.pi)), float(grid[-1] / (2 * np.pi))),
         n_points=int(grid.size)), abscissa
+
+
+#: chord-to-arc allowance of the Nyquist curve between grid neighbours (:func:`_stability_margin`)
+_ARC_PER_CHORD = 1.1
+
+
+def _stability_margin(grid: np.ndarray, vals: np.ndarray, at) -> tuple[float, float]:
+    """Smallest ``|1 + L(jw)|`` and where (Hz).
+
+    Between grid neighbours the refined grid lets the phase of ``L`` turn by at most
+    5 deg, so the curve there is within ``1.1`` times its chord of arc length and the
+    distance from -1 on the interval is at least ``(d_i + d_i+1 - 1.1 |L_i+1 - L_i|) / 2``.
+    Every run of intervals whose bound is below the smallest grid distance is refined
+    (bounded Brent on the accurate values ``at``), so the margin does not depend on
+    which of two nearby dips the grid happened to sample lower. The grid holds the
+    minimal part's values; a dip they show that ``at`` does not (rounding of modes the
+    rank decisions kept near the origin) only costs its refinement.
+    """
+    dist = np.abs(1.0 + vals)
+    ok = np.isfinite(dist)
+    if not ok.any():
+        return float("nan"), float("nan")
+    i0 = int(np.nanargmin(np.where(ok, dist, np.nan)))
+    best = (abs(1.0 + at(grid[i0])), float(grid[i0] / (2 * np.pi)))
+    with np.errstate(invalid="ignore"):
+        lower = 0.5 * (dist[:-1] + dist[1:] - _ARC_PER_CHORD * np.abs(np.diff(vals)))
+    cand = np.nonzero(ok[:-1] & ok[1:] & (lower < dist[i0]))[0]
+    if cand.size == 0:
+        return float(best[0]), best[1]
+    runs = np.split(cand, np.nonzero(np.diff(cand) > 1)[0] + 1)
+    for run in sorted(runs, key=lambda r: float(lower[r].min())):
+        if lower[run].min() >= best[0]:
+            break
+        lo, hi = grid[run[0]], grid[run[-1] + 1]
+        res = scipy.optimize.minimize_scalar(lambda x: abs(1.0 + at(x)), bounds=(lo, hi),
+                                             method="bounded", options={"xatol": 1e-12 * hi})
+        if res.fun < best[0]:
+            best = (float(res.fun), float(res.x / (2 * np.pi)))
+    return float(best[0]), best[1]
 
 
 def _encirclements(lp: _Loop, phases: list[Crossing], sm: float) -> int | None:
