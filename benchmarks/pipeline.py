@@ -25,8 +25,11 @@ Steps (the built-in reference helicopter, ``assemblies/reference_helicopter.yaml
   (the page with its figures, the CSV and HDF5 files), on results already computed, and
   its ``[CPU]`` time;
 - whole processes: ``masst --help``, ``validate reference``, ``gvi reference``,
-  ``stability reference``, ``report reference -o DIR``: wall time, and the processes'
-  CPU time (user + system, ``[CPU]`` rows), which a loaded machine stretches less.
+  ``stability reference``, ``report reference -o DIR`` (its figures drawn by a worker
+  process while the analyses run) and, where the tree has that worker, ``report
+  reference -o DIR --serial`` (the figures drawn afterwards in the one process): wall
+  time, and the processes' CPU time (user + system, the worker's included; ``[CPU]``
+  rows), which a loaded machine stretches less.
 
 With ``--baseline REV`` the same measurements run on the source tree of git revision
 ``REV`` (extracted to a temporary folder), interleaved with the current tree, so that
@@ -226,6 +229,9 @@ def _cli_times(tree: Path, repeat: int, workdir: Path) -> dict:
                 "masst gvi reference": ["gvi", "reference"],
                 "masst stability reference": ["stability", "reference"],
                 "masst report reference": ["report", "reference", "-o", "REPORT"]}
+    if (tree / "masst" / "report" / "drawing.py").is_file():   # figures in a worker process
+        commands["masst report reference --serial"] = ["report", "reference", "-o", "REPORT",
+                                                       "--serial"]
     out = {}
     for label, args in commands.items():
         times, cpu = [], []
@@ -321,6 +327,11 @@ def _print(trees: dict[str, dict]) -> None:
             print(f"whole processes, CPU time [{lab}]: stability/gvi = "
                   f"{r['masst stability reference [CPU]'] / g:.2f}, report/gvi = "
                   f"{r['masst report reference [CPU]'] / g:.2f}")
+        if "masst report reference --serial" in r:
+            serial = "masst report reference --serial"
+            print(f"report, figures in a worker / --serial [{lab}]: wall "
+                  f"{r['masst report reference'] / r[serial]:.2f}, CPU "
+                  f"{r['masst report reference [CPU]'] / r[serial + ' [CPU]']:.2f}")
 
 
 def main() -> None:

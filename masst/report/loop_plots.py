@@ -23,7 +23,7 @@ def nyquist_figure(loop: str, g0: float, curves) -> bytes:
     fig, ax = plots.figure(7.0, 4.8)
     plot_nyquist_curves(curves, ax)
     ax.set_title(f"{loop}: Nyquist of L at G = {g0:g} (critical point -1, mirror dashed)",
-                 fontsize=10)
+                 fontsize=10, y=plots.TITLE_Y)
     return plots.figure_png(fig, tight=False)
 
 
@@ -33,9 +33,9 @@ def root_locus_figure(loop: str, pilot: str, locus, shown, crossing_hz: float) -
     from ..stability.plots import plot_root_locus
 
     fig, ax = plots.figure(7.0, 4.8)
-    plot_root_locus(locus, ax=ax, mark_gains=shown,
-                    title=f"{loop}: root locus over the gear ratio ({pilot})")
-    ax.title.set_fontsize(10)
+    title = f"{loop}: root locus over the gear ratio ({pilot})"
+    plot_root_locus(locus, ax=ax, mark_gains=shown, title=title)
+    ax.set_title(title, fontsize=10, y=plots.TITLE_Y)
     # zoom on the crossing: poles far in the left half-plane would squash the view
     top = 3.0 * crossing_hz if np.isfinite(crossing_hz) and crossing_hz > 0 else 30.0
     ax.set_ylim(-0.05 * top, top)

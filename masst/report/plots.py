@@ -21,9 +21,15 @@ import numpy as np
 
 __all__ = ["gvi_figure", "breakdown_figure", "envelope_figure", "response_figure",
            "modes_damping_figure", "critical_gear_ratio_figure", "nb_marker",
-           "convergence_figure", "figure_png", "figure", "fixed_margins", "plain_power_label",
-           "text_width_in"]
+           "convergence_figure", "figure_png", "png_of_pixels", "figure", "fixed_margins",
+           "plain_power_label", "text_width_in", "TITLE_Y", "PNG_COMPRESS_LEVEL"]
 
+#: Title height in axes coordinates, given (matplotlib's automatic placement puts it there
+#: too on axes with nothing above them, after measuring every tick label a second time).
+TITLE_Y = 1.0
+#: zlib level of the PNG files: 3 writes them in about 2/3 of the time of the default 6,
+#: 2 % larger (the pixels are the same)
+PNG_COMPRESS_LEVEL = 3
 _COLORS = {"cvi": "#1f77b4", "hvi": "#ff7f0e", "vvi": "#2ca02c", "fvi": "#d62728"}
 _LABELS = {"cvi": "CVI (seat)", "hvi": "HVI (hands)", "vvi": "VVI (eyes)", "fvi": "FVI (feet)"}
 _SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
@@ -122,14 +128,52 @@ def figure_png(fig, tight: bool = True) -> bytes:
     """PNG bytes of a matplotlib figure.
 
     ``tight``: crop to the drawn artists (``bbox_inches="tight"``, which draws the
-    figure twice); otherwise the figure as laid out (:func:`fixed_margins`).
+    figure twice); otherwise the figure as laid out (:func:`fixed_margins`), written
+    by :func:`png_of_pixels`.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     _plain_log_labels(fig)
-    FigureCanvasAgg(fig)
+    canvas = FigureCanvasAgg(fig)
+    if not tight:
+        canvas.draw()
+        return png_of_pixels(np.asarray(canvas.buffer_rgba()), fig.dpi)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", bbox_inches="tight" if tight else None)
+    fig.savefig(buf, format="png", bbox_inches="tight",
+                pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    return buf.getvalue()
+
+
+def png_of_pixels(rgba, dpi: float = 100.0) -> bytes:
+    """PNG bytes of an RGBA image (``(height, width, 4)`` bytes), without its alpha channel
+    where every pixel is opaque (a quarter less to compress; the same pixels).
+
+    Examples
+    --------
+    >>> import io
+    >>> from PIL import Image
+    >>> rgba = np.full((2, 3, 4), 255, dtype=np.uint8)
+    >>> rgba[0, 0, :3] = (10, 20, 30)
+    >>> back = Image.open(io.BytesIO(png_of_pixels(rgba)))
+    >>> back.mode, np.array_equal(np.asarray(back.convert("RGBA")), rgba)
+    ('RGB', True)
+    >>> rgba[1, 2, 3] = 0
+    >>> Image.open(io.BytesIO(png_of_pixels(rgba))).mode
+    'RGBA'
+    """
+    import matplotlib
+    from PIL import Image, PngImagePlugin
+
+    rgba = np.asarray(rgba)
+    opaque = bool((rgba[..., 3] == 255).all())
+    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]) if opaque else rgba,
+                            "RGB" if opaque else "RGBA")
+    info = PngImagePlugin.PngInfo()   # what matplotlib's own PNG writer records
+    info.add_text("Software", f"Matplotlib version{matplotlib.__version__}, "
+                              f"https://matplotlib.org/")
+    buf = io.BytesIO()
+    image.save(buf, format="png", pnginfo=info, dpi=(dpi, dpi),
+               compress_level=PNG_COMPRESS_LEVEL)
     return buf.getvalue()
 
 
@@ -158,7 +202,7 @@ def gvi_figure(freq_hz, gvi, conventional, units: str = "", nb=None) -> bytes:
     _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"index [{units or '-'}]")
-    ax.set_title("Generalized Vibration Index")
+    ax.set_title("Generalized Vibration Index", y=TITLE_Y)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return figure_png(fig, tight=False)
@@ -177,7 +221,7 @@ def breakdown_figure(freq_hz, weights, subindices, gvi, units: str = "", nb=None
     _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"weighted contribution [{units or '-'}]")
-    ax.set_title("GVI breakdown by sub-index")
+    ax.set_title("GVI breakdown by sub-index", y=TITLE_Y)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     return figure_png(fig, tight=False)
@@ -205,7 +249,7 @@ def envelope_figure(freq_hz, gvi_min, gvi_max, bounded, max_by, gvi, units: str 
     _nb_marker(ax, nb)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"index [{units or '-'}]")
-    ax.set_title("Robust GVI envelope and dominant sub-index")
+    ax.set_title("Robust GVI envelope and dominant sub-index", y=TITLE_Y)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=7)
     return figure_png(fig, tight=False)
@@ -228,7 +272,7 @@ def response_figure(freq_hz, responses: dict, input_name: str, unit: str, nb=Non
         ax.semilogy(freq_hz, np.abs(h), lw=1.0, label=name)
     _nb_marker(ax, nb)
     ax.set_ylabel(f"|response| [{unit or '-'}]")
-    ax.set_title(f"Responses per unit {input_name}")
+    ax.set_title(f"Responses per unit {input_name}", y=TITLE_Y)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="best", fontsize=7, ncol=2)
     if phase:
@@ -253,7 +297,7 @@ def modes_damping_figure(values, poles, parameter: str, unit: str) -> bytes:
     ax.set_xlabel(f"{parameter} [{unit or 'SI'}]")
     ax.set_ylabel("damping ratio of each mode")
     ax.set_ylim(-0.2, 0.5)
-    ax.set_title(f"Modal damping versus {parameter} (negative: unstable)")
+    ax.set_title(f"Modal damping versus {parameter} (negative: unstable)", y=TITLE_Y)
     ax.grid(True, alpha=0.3)
     return figure_png(fig)
 
@@ -272,7 +316,7 @@ def critical_gear_ratio_figure(loop: str, pilots, values, gear_ratios) -> bytes:
     for g in gear_ratios:
         ax.axvline(g, color="0.6", lw=0.8, ls=":")
     ax.set_xlabel("critical gear ratio G_crit")
-    ax.set_title(f"{loop}: critical gear ratio per pilot")
+    ax.set_title(f"{loop}: critical gear ratio per pilot", y=TITLE_Y)
     ax.grid(True, axis="x", alpha=0.3)
     return figure_png(fig, tight=False)
 
