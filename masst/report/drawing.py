@@ -143,9 +143,7 @@ class WorkerDrawer(SerialDrawer):
 
     def __init__(self):
         super().__init__()
-        import masst
-
-        root = str(Path(masst.__file__).resolve().parents[1])
+        root = str(Path(__file__).resolve().parents[2])   # the folder holding this package
         env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
         try:
             self._proc = subprocess.Popen(
