@@ -631,21 +631,22 @@ def _margins_and_abscissa(lp: _Loop, freq_hz=None) -> tuple[Margins, float]:
         n_points=int(grid.size)), abscissa
 
 
-#: chord-to-arc allowance of the Nyquist curve between grid neighbours (:func:`_stability_margin`)
-_ARC_PER_CHORD = 1.1
+#: how far the Nyquist curve may leave the chord between grid neighbours, relative to the
+#: chord's length (:func:`_stability_margin`)
+_SAGITTA_PER_CHORD = 0.1
 
 
 def _stability_margin(grid: np.ndarray, vals: np.ndarray, at) -> tuple[float, float]:
     """Smallest ``|1 + L(jw)|`` and where (Hz).
 
     Between grid neighbours the refined grid lets the phase of ``L`` turn by at most
-    5 deg, so the curve there is within ``1.1`` times its chord of arc length and the
-    distance from -1 on the interval is at least ``(d_i + d_i+1 - 1.1 |L_i+1 - L_i|) / 2``.
-    Every run of intervals whose bound is below the smallest grid distance is refined
-    (bounded Brent on the accurate values ``at``), so the margin does not depend on
-    which of two nearby dips the grid happened to sample lower. The grid holds the
-    minimal part's values; a dip they show that ``at`` does not (rounding of modes the
-    rank decisions kept near the origin) only costs its refinement.
+    5 deg and ``|L|`` change by 5 %, so the curve stays near its chord: a circular arc
+    turning by ``t`` rad leaves the chord by ``t / 8`` of the chord's length, and 0.1 of
+    it is allowed. Every run of intervals whose chord comes closer to -1 than the smallest
+    grid distance, less that allowance, is refined (bounded Brent on the accurate values
+    ``at``): the margin does not depend on which of two nearby dips the grid sampled lower.
+    The grid holds the minimal part's values; a dip they show that ``at`` does not
+    (rounding of modes the rank decisions kept near the origin) only costs its refinement.
     """
     dist = np.abs(1.0 + vals)
     ok = np.isfinite(dist)
@@ -653,8 +654,12 @@ def _stability_margin(grid: np.ndarray, vals: np.ndarray, at) -> tuple[float, fl
         return float("nan"), float("nan")
     i0 = int(np.nanargmin(np.where(ok, dist, np.nan)))
     best = (abs(1.0 + at(grid[i0])), float(grid[i0] / (2 * np.pi)))
-    with np.errstate(invalid="ignore"):
-        lower = 0.5 * (dist[:-1] + dist[1:] - _ARC_PER_CHORD * np.abs(np.diff(vals)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a, b = 1.0 + vals[:-1], 1.0 + vals[1:]          # chord ends, relative to -1
+        d = b - a
+        t = np.clip(-(a.real * d.real + a.imag * d.imag) / (np.abs(d) ** 2), 0.0, 1.0)
+        lower = np.abs(a + np.where(np.isfinite(t), t, 0.0) * d) - \
+            _SAGITTA_PER_CHORD * np.abs(d)
     cand = np.nonzero(ok[:-1] & ok[1:] & (lower < dist[i0]))[0]
     if cand.size == 0:
         return float(best[0]), best[1]
