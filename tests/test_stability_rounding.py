@@ -31,6 +31,7 @@ import scipy.optimize
 
 import masst
 from masst.analyses.stability import loop_blocks
+from masst.stability import _linalg as la
 from masst.stability import gain_study
 from masst.stability._linalg import _structural_part
 from masst.stability.loops import loop_only
@@ -173,3 +174,31 @@ def test_margins_move_less_than_their_bound_under_a_rounding_level_change(loops)
     d_val, d_w = bound(w, rate.imag)
     assert b.critical.critical_gain == pytest.approx(
         a.critical.critical_gain, rel=2 * (d_val + d_w * abs(rate.real)), abs=0)
+
+
+@pytest.mark.parametrize("pilot", PILOTS)
+def test_rank_decisions_sit_in_wide_gaps_and_do_not_move_with_rounding(loops, pilot):
+    """After balancing and splitting off the cancelled pole-zero cluster at the origin, each
+    staircase's cut entry is far below its threshold and every entry before it far above,
+    so a perturbation of the model at rounding level (1e-15 of every entry of ``A``, three
+    seeds) changes neither the decision nor the 16 fixed modes. Unbalanced, the same loops
+    had entries at 0.2-0.7 of the threshold, and the count was 15 or 16 with the kernel."""
+    loop = loops[pilot]
+    A, B, C, _ = _structural_part(loop.A, loop.B, loop.C)
+    A, B, C = la._balanced(A, B, C)
+    A, B, C, cluster = la._without_origin_cluster(A, B, C, loop.D)
+    assert cluster.size == 5 and np.abs(cluster).max() < 1e-4
+    Az, Bz, Z, nc, norm_a, norm_b = la._staircase(A, B, 1e-9)
+    sub = np.abs(np.diagonal(Az, -1)) / (1e-9 * max(norm_a, norm_b))
+    assert sub[nc - 1] < 1e-4 and sub[:nc - 1].min() > 10.0
+    Cc = (C @ Z)[:, :nc]
+    AwT, _, _, no, norm_ac, norm_cc = la._staircase(np.ascontiguousarray(Az[:nc, :nc].T),
+                                                   np.ascontiguousarray(Cc.T), 1e-9)
+    sub = np.abs(np.diagonal(AwT, -1)) / (1e-9 * max(norm_ac, norm_cc))
+    assert sub[no - 1] < 1e-2 and sub[:no - 1].min() > 1e2
+    counts = set()
+    for seed in range(3):
+        rng = np.random.default_rng(seed)
+        A = np.asarray(loop.A) * (1.0 + 1e-15 * rng.uniform(-1.0, 1.0, loop.A.shape))
+        counts.add(la.minimal_part(A, loop.B, loop.C, loop.D).fixed_modes.size)
+    assert counts == {la.minimal_part(loop.A, loop.B, loop.C, loop.D).fixed_modes.size} == {16}

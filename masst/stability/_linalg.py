@@ -377,9 +377,59 @@ def exact_evaluator(A, B, C, D) -> HessenbergEvaluator:
     C = np.asarray(C, dtype=float)
     A, B, C, _ = _structural_part(A, B, C)
     if A.shape[0]:
-        _, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-        A, B, C = A * scale[None, :] / scale[:, None], B / scale[:, None], C * scale[None, :]
+        A, B, C = _balanced(A, B, C)
     return HessenbergEvaluator(A, B, C, D)
+
+
+def _balanced(A: np.ndarray, B: np.ndarray, C: np.ndarray):
+    """``(S^-1 A S, S^-1 B, C S)`` with ``S`` the state part of the diagonal balancing of
+    the system matrix ``[[A, B], [C, 0]]`` (LAPACK dgebal, no permutation; powers of 2,
+    so exact: the same transfer function and eigenvalues). ``B`` and ``C`` take part so
+    that the staircases' rank thresholds, relative to ``|B|`` and ``|C|`` as well as
+    ``|A|``, are not set by an input or output column that balancing ``A`` alone blew
+    up (by 1e7 for a lead-lag loop with an integrator)."""
+    n = A.shape[0]
+    M = np.zeros((n + B.shape[1] + C.shape[0],) * 2)
+    M[:n, :n], M[:n, n:n + B.shape[1]], M[n + B.shape[1]:, :n] = A, B, C
+    _, (scale, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    scale = scale[:n]
+    return A * scale[None, :] / scale[:, None], B / scale[:, None], C * scale[None, :]
+
+
+def _without_origin_cluster(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray):
+    """Remove a cluster of poles at ``s = 0`` to rounding that zeros at ``s = 0`` cancel.
+
+    Rigid-body states seen through an acceleration leave ``A`` with Jordan chains at 0
+    that are cancelled by zeros at 0; where the cancellation is not exact by structure
+    (:func:`_structural_part`), rounding splits both into clusters of size about
+    ``sqrt(n eps) |A|_F`` around the origin. The rank tests of the staircases then see
+    couplings of the size of the split, not of rounding, and keep or drop such modes by
+    accident (on the reference helicopter 0, 1 or 2 of them, depending on the BLAS
+    kernel). Here the eigenvalues within ``r0 = sqrt(n eps) |A|_F`` of the origin are
+    moved to the end of an ordered real Schur form and decoupled by a Sylvester solve;
+    when at least as many transmission zeros lie within ``r0`` the cluster is dropped as
+    fixed modes: the root-locus branches that start at those poles end at those zeros,
+    so no gain moves them out of the disc. A pole at 0 that no zero cancels (an
+    integrator in the loop) stays.
+
+    Returns ``(A, B, C, removed_eigenvalues)``.
+    """
+    n = A.shape[0]
+    r0 = math.sqrt(n * np.finfo(float).eps) * float(np.linalg.norm(A, "fro"))
+    T, Z, sdim = scipy.linalg.schur(A, output="real",
+                                    sort=lambda re, im: re * re + im * im > r0 * r0)
+    k = n - sdim
+    if k == 0 or k == n:
+        return A, B, C, np.zeros(0, dtype=complex)
+    zeros = transmission_zeros(A, B, C, D)
+    if np.count_nonzero(np.abs(zeros) <= r0) < k:
+        return A, B, C, np.zeros(0, dtype=complex)
+    T11, T12, T22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
+    # [[I, X], [0, I]] decouples the cluster: T11 X - X T22 = -T12 (separation >= the gap)
+    X = scipy.linalg.solve_sylvester(T11, -T22, -T12)
+    Bz, Cz = Z.T @ B, C @ Z
+    return (np.ascontiguousarray(T11), Bz[:sdim] - X @ Bz[sdim:], Cz[:, :sdim],
+            scipy.linalg.eigvals(T22))
 
 
 def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
@@ -408,6 +458,11 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
     C = np.asarray(C, dtype=float)
     D = np.asarray(D, dtype=float)
     A, B, C, fixed = _structural_part(A, B, C)
+    if A.shape[0]:
+        A, B, C = _balanced(A, B, C)
+        A, B, C, at_zero = _without_origin_cluster(A, B, C, D)
+        if at_zero.size:
+            fixed.append(at_zero)
     n = A.shape[0]
     if n == 0:
         fixed_modes = np.concatenate(fixed) if fixed else np.zeros(0, dtype=complex)
@@ -507,9 +562,15 @@ def at_origin(mp: MinimalPart, gain: float, ev: np.ndarray) -> np.ndarray:
     modes on the imaginary axis are. ``A_cl`` is only formed when some eigenvalue has a
     positive real part, its eigenvectors only when such a one is near the origin.
     """
-    if not np.any(np.asarray(ev).real > 0):
+    ev = np.asarray(ev)
+    # only poles near the origin on the open loop's scale: the closed loop's own bound
+    # grows with the gain (and with the basis: a balanced minimal part at gear ratio 191
+    # gave 54 rad/s for a resolved unstable pair)
+    n = mp.A.shape[0]
+    near = np.abs(ev) <= math.sqrt(n * np.finfo(float).eps) * float(np.linalg.norm(mp.A, "fro"))
+    if not np.any((ev.real > 0) & near):
         return np.zeros(np.shape(ev), dtype=bool)
-    return origin_mask(closed_loop_matrix(mp.A, mp.B, mp.C, mp.D, gain), ev)
+    return origin_mask(closed_loop_matrix(mp.A, mp.B, mp.C, mp.D, gain), ev) & near
 
 
 def transmission_zeros(A, B, C, D, poles=None) -> np.ndarray:
