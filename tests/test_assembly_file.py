@@ -203,3 +203,112 @@ def test_cli_failure_leaves_no_output(tmp_path):
                    "-o", str(out))
     assert res.returncode == 1 and res.stderr.count("\n") == 1  # one line
     assert list(tmp_path.iterdir()) == []
+
+
+def _mutated_documents(n: int, seed: int):
+    """Shipped assemblies with one or two entries retyped or renamed: the values and
+    keys where two validators could differ (numbers as keys, integral floats, booleans,
+    NaN, strings ending in a newline, quantities as mappings)."""
+    import copy
+    import random
+
+    from masst.io.yaml_source import load_located
+
+    docs = [load_located(f).data for f in sorted(masst.assemblies_dir().glob("*.yaml"))]
+    values = [1, 1.0, 0, -1, 2.5, True, None, "5", "", "a\n", "10 kN/m", float("nan"),
+              float("inf"), 10 ** 30, [], {}, {5: 1}, {"Fx": 1}, {"value": 1, "unit": "m"},
+              [1, 2], {"5": 1}, {True: 1}, {None: 1}]
+    keys = [5, "5", True, None, 1.5, "x\n", "Fx", "type", -1]
+
+    def paths(d, p=()):
+        yield p
+        items = d.items() if isinstance(d, dict) else enumerate(d) if isinstance(d, list) else ()
+        for k, v in items:
+            yield from paths(v, p + (k,))
+
+    rnd = random.Random(seed)
+    for _ in range(n):
+        d = copy.deepcopy(rnd.choice(docs))
+        for _ in range(rnd.randint(1, 2)):
+            path = rnd.choice([p for p in paths(d) if p])
+            parent = d
+            for k in path[:-1]:
+                parent = parent[k]
+            if isinstance(parent, dict) and rnd.random() < 0.4:
+                parent[rnd.choice(keys)] = parent.pop(path[-1])
+            else:
+                parent[path[-1]] = copy.deepcopy(rnd.choice(values))
+        yield d
+
+
+def test_a_document_the_compiled_check_accepts_is_valid_for_jsonschema():
+    # valid documents skip the jsonschema package (its messages are only needed for
+    # problems): the compiled check must never accept what jsonschema rejects
+    import jsonschema
+
+    from masst.loader import assembly_file
+
+    schema = assembly_file._schema()
+    reference = jsonschema.Draft202012Validator(schema)
+    seen = {True: 0, False: 0}
+    for data in _mutated_documents(600, seed=3):
+        fast = assembly_file._valid_at_once(data, schema)
+        seen[fast] += 1
+        if fast:
+            assert reference.is_valid(data)
+    assert min(seen.values()) > 50   # both outcomes were exercised
+    # the shipped files (the reference helicopter's hub-load harmonics are numeric keys)
+    for f in sorted(masst.assemblies_dir().glob("*.yaml")):
+        from masst.io.yaml_source import load_located
+
+        assert assembly_file._valid_at_once(load_located(f).data, schema), f
+
+
+def test_keys_are_checked_as_strings_and_odd_keys_go_to_jsonschema():
+    # what makes the str of a numeric key safe: no property is named like one, and no
+    # pattern matches a number (an additional property stays additional)
+    import json
+    import re
+    from importlib import resources
+
+    from masst.loader.assembly_file import _string_keys
+
+    def walk(node, names, patterns):
+        if isinstance(node, dict):
+            names.update(node.get("properties", {}))
+            patterns.update(node.get("patternProperties", {}))
+            if isinstance(node.get("pattern"), str):
+                patterns.add(node["pattern"])
+            for v in node.values():
+                walk(v, names, patterns)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v, names, patterns)
+
+    for name in ("assembly-v1.json", "study-v1.json"):
+        names, patterns = set(), set()
+        walk(json.loads(resources.files("masst").joinpath("schema", name).read_text()),
+             names, patterns)
+        numbers = ("5", "-1", "1.5", "1e+30", "-2.5e-07")
+        assert names and not names & set(numbers)
+        assert patterns and not [(p, k) for p in patterns for k in numbers if re.search(p, k)]
+
+    assert _string_keys({5: [{-1: 1, 1.5: 3}], "a": "b"}) == {"5": [{"-1": 1, "1.5": 3}], "a": "b"}
+    with pytest.raises(TypeError, match="twice"):
+        _string_keys({5: 1, "5": 2})
+    for odd in ((1, 2), True, None, float("nan"), float("inf")):
+        with pytest.raises(TypeError, match="mapping key"):
+            _string_keys({"x": [{odd: 1}]})
+
+
+def test_validate_reads_a_valid_file_without_jsonschema_or_h5py():
+    # a fresh process: a valid assembly is checked by the compiled validator alone, and
+    # the shipped airframe table is NPZ
+    code = ("import contextlib, io, sys\n"
+            "from masst.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    assert main(['validate', 'reference']) == 0\n"
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'jsonschema', 'h5py'}))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"

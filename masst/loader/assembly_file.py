@@ -12,6 +12,7 @@ The domain model and its building live in :mod:`masst.assembly.model`.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -46,6 +47,8 @@ def _schema() -> dict:
 
 
 def _schema_problems(src: Located, data, schema) -> list[Problem]:
+    if _valid_at_once(data, schema):
+        return []
     import jsonschema
 
     validator = jsonschema.Draft202012Validator(schema)
@@ -84,6 +87,59 @@ def _schema_problems(src: Located, data, schema) -> list[Problem]:
 
 
 schema_problems = _schema_problems  # public: the study-file loader validates with it too
+
+#: jsonschema-rs validators by schema text (a schema is compiled once per process)
+_FAST_VALIDATORS: dict[str, object] = {}
+
+
+def _valid_at_once(data, schema) -> bool:
+    """Whether jsonschema-rs (compiled, Draft 2020-12) finds ``data`` valid.
+
+    A valid document, the usual case, is then accepted without importing the
+    ``jsonschema`` package (with its metaschema registry and format checkers, about
+    70 ms of every command that reads an assembly file) and without its pure-Python
+    validation (about 20 ms for the reference helicopter). Anything else -- an invalid
+    document, a value jsonschema-rs cannot represent, no jsonschema-rs -- goes to
+    ``jsonschema``, which reports every problem with its key path: the messages never
+    come from here. YAML mapping keys that are not strings (the harmonic numbers of a
+    hub-load spectrum) are checked as their ``str``: no property of the schemas is named
+    like a number and no pattern matches one, so a key that ``jsonschema`` counts as an
+    additional property is one here too
+    (``tests/test_assembly_file.py`` checks both, and that a document valid here is valid
+    for ``jsonschema``, on mutated files).
+    """
+    try:
+        import jsonschema_rs
+    except ImportError:
+        return False
+    text = json.dumps(schema, sort_keys=True)
+    validator = _FAST_VALIDATORS.get(text)
+    if validator is None:
+        validator = _FAST_VALIDATORS[text] = jsonschema_rs.validator_for(schema)
+    try:
+        return bool(validator.is_valid(_string_keys(data)))
+    except (ValueError, TypeError, OverflowError, RecursionError):
+        return False
+
+
+def _string_keys(value):
+    """``value`` with the keys of its mappings as strings (finite numbers by ``str``); a
+    mapping key of another type (a boolean, null, a sequence) raises ``TypeError``."""
+    if isinstance(value, Mapping):
+        out = {}
+        for key, item in value.items():
+            if not isinstance(key, str):
+                if isinstance(key, bool) or not isinstance(key, (int, float)) or \
+                        not math.isfinite(key):
+                    raise TypeError(f"mapping key {key!r}")
+                key = str(key)   # starts with a digit or "-"
+            if key in out:   # 5 and "5" in one mapping
+                raise TypeError(f"mapping key {key!r} twice")
+            out[key] = _string_keys(item)
+        return out
+    if isinstance(value, list):
+        return [_string_keys(item) for item in value]
+    return value
 
 
 def _parse_parameters(src: Located, raw: Mapping, problems: list) -> dict[str, Parameter]:
