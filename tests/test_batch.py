@@ -438,8 +438,10 @@ def test_resumed_summary_reports_earlier_cases_from_kept_results(tmp_path, monke
 
 
 def html_images(results) -> int:
-    """Figures of the report page of ``results`` (each analysis's section)."""
-    return sum(a.html(r, results.assembly).count("<img") for a, r in results.items())
+    """Figures of the report page of ``results`` (each analysis's section: its text and the
+    figures drawn after it)."""
+    asm = results.assembly
+    return sum(a.html(r, asm).count("<img") + len(a.figures(r, asm)) for a, r in results.items())
 
 
 def test_output_folder_rules_and_cli_errors(tmp_path, capsys):

@@ -48,7 +48,9 @@ def balance(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     LAPACK dgebal with job 'S': the scale factors are powers of 2, so ``A_b``
     is exact.
     """
-    Ab, _, _, scale, info = scipy.linalg.lapack.dgebal(A, scale=1, permute=0)
+    from ._lapack import balance as dgebal
+
+    Ab, scale, info = dgebal(A)   # the GIL released (masst.sweep._lapack)
     if info != 0:                                   # pragma: no cover - LAPACK argument error
         raise RuntimeError(f"dgebal failed with info={info}")
     return Ab, np.asarray(scale, dtype=float)
@@ -117,9 +119,11 @@ class Balanced:
 
 
 def real_schur(bal: Balanced) -> tuple[np.ndarray, np.ndarray]:
-    """Real Schur form ``A_b = Z T Z^T`` (LAPACK dgees)."""
-    T, Z = scipy.linalg.schur(bal.Ab, output="real", check_finite=False)
-    return T, Z
+    """Real Schur form ``A_b = Z T Z^T`` (LAPACK dgees, the GIL released: the numbers of
+    ``scipy.linalg.schur``, see :mod:`masst.sweep._lapack`)."""
+    from ._lapack import real_schur as dgees
+
+    return dgees(bal.Ab)
 
 
 def block_starts(T: np.ndarray) -> np.ndarray:
