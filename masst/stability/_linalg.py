@@ -27,6 +27,7 @@ import scipy.linalg
 
 from ..core.eigen_bounds import at_origin as origin_mask
 from ..errors import AlgebraicLoopError
+from . import _lapack
 from ._eig import lower_hessenberg_eigvals
 
 __all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "exact_evaluator",
@@ -255,7 +256,7 @@ class MinimalPart:
             return np.zeros(0, dtype=complex)
         if self.lower_hessenberg and self.A.shape[0] >= HESSENBERG_EIG_MIN_STATES:
             return lower_hessenberg_eigvals(self.A)
-        return scipy.linalg.eigvals(self.A)
+        return _lapack.eigvals(self.A)
 
 
 def _staircase(A: np.ndarray, B: np.ndarray, rtol: float):
@@ -348,7 +349,7 @@ def _structural_part(A: np.ndarray, B: np.ndarray, C: np.ndarray):
                 keep &= ~drop
             if not keep.all():
                 gone = ~keep
-                fixed.append(scipy.linalg.eigvals(A[np.ix_(gone, gone)]))
+                fixed.append(_lapack.eigvals(A[np.ix_(gone, gone)]))
                 A, B, C = A[np.ix_(keep, keep)], B[keep], C[:, keep]
                 removed = True
                 break
@@ -416,20 +417,22 @@ def _without_origin_cluster(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.n
     """
     n = A.shape[0]
     r0 = math.sqrt(n * np.finfo(float).eps) * float(np.linalg.norm(A, "fro"))
-    T, Z, sdim = scipy.linalg.schur(A, output="real",
-                                    sort=lambda re, im: re * re + im * im > r0 * r0)
+    T, Z, sdim = _lapack.ordered_schur(A, lambda re, im: re * re + im * im > r0 * r0)
     k = n - sdim
     if k == 0 or k == n:
         return A, B, C, np.zeros(0, dtype=complex)
-    zeros = transmission_zeros(A, B, C, D)
-    if np.count_nonzero(np.abs(zeros) <= r0) < k:
+    # the finite zeros within r0: transmission_zeros less its cut of values beyond 1e4
+    # max(1, |A|_1), which r0 = sqrt(n eps) |A|_F <= n sqrt(eps) |A|_1 never reaches (so
+    # the open-loop poles its cut also looks at are not needed here)
+    zeros = _pencil_eigvals(A, B, C, D)
+    if np.count_nonzero(np.isfinite(zeros) & (np.abs(zeros) <= r0)) < k:
         return A, B, C, np.zeros(0, dtype=complex)
     T11, T12, T22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
     # [[I, X], [0, I]] decouples the cluster: T11 X - X T22 = -T12 (separation >= the gap)
     X = scipy.linalg.solve_sylvester(T11, -T22, -T12)
     Bz, Cz = Z.T @ B, C @ Z
     return (np.ascontiguousarray(T11), Bz[:sdim] - X @ Bz[sdim:], Cz[:, :sdim],
-            scipy.linalg.eigvals(T22))
+            _lapack.eigvals(T22))
 
 
 def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
@@ -470,7 +473,7 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
     Az, Bz, Z, nc, _, _ = _staircase(A, B, rtol)
     gain_data, lower_hessenberg = None, False
     if nc < n:
-        fixed.append(scipy.linalg.eigvals(Az[nc:, nc:]))
+        fixed.append(_lapack.eigvals(Az[nc:, nc:]))
     Ac, Bc, Cc = Az[:nc, :nc], Bz[:nc], (C @ Z)[:, :nc]
     if nc:
         AwT, CwT, W, no, norm_ac, norm_cc = _staircase(np.ascontiguousarray(Ac.T),
@@ -479,7 +482,7 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
             gain_data = (np.abs(np.diagonal(AwT, -1)).copy(), norm_ac, norm_cc, no)
         Aw = AwT.T
         if no < nc:
-            fixed.append(scipy.linalg.eigvals(Aw[no:, no:]))
+            fixed.append(_lapack.eigvals(Aw[no:, no:]))
         Am, Bm, Cm = Aw[:no, :no], (W.T @ Bc)[:no], CwT.T[:, :no]
         if Cc.shape[0] == 1 and no:
             lower_hessenberg = _first_state_only(Cm) and not np.any(np.triu(Am, 2))
@@ -548,7 +551,7 @@ def closed_loop_eigvals(mp: MinimalPart, gain: float = 1.0, owner: str = "loop")
         return np.zeros(0, dtype=complex)
     if mp.lower_hessenberg and Acl.shape[0] >= HESSENBERG_EIG_MIN_STATES:
         return lower_hessenberg_eigvals(Acl)
-    return scipy.linalg.eigvals(Acl)
+    return _lapack.eigvals(Acl)
 
 
 def at_origin(mp: MinimalPart, gain: float, ev: np.ndarray) -> np.ndarray:
@@ -590,12 +593,19 @@ def transmission_zeros(A, B, C, D, poles=None) -> np.ndarray:
     p, m = D.shape
     if n == 0 or p != m:
         return np.zeros(0, dtype=complex)
+    z = _pencil_eigvals(A, B, C, D)
+    if poles is None:
+        poles = _lapack.eigvals(A)
+    scale = max(1.0, float(np.abs(poles).max()), np.linalg.norm(A, 1))
+    return z[np.isfinite(z) & (np.abs(z) <= 1e4 * scale)]
+
+
+def _pencil_eigvals(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Generalized eigenvalues of ``([[A, B], [C, D]], [[I, 0], [0, 0]])`` (QZ), the
+    infinite ones as inf or nan."""
+    n = A.shape[0]
     Mp = np.block([[A, B], [C, D]])
     Np = np.zeros_like(Mp)
     Np[:n, :n] = np.eye(n)
     with np.errstate(all="ignore"):
-        z = scipy.linalg.eigvals(Mp, Np)
-    if poles is None:
-        poles = scipy.linalg.eigvals(A)
-    scale = max(1.0, float(np.abs(poles).max()), np.linalg.norm(A, 1))
-    return z[np.isfinite(z) & (np.abs(z) <= 1e4 * scale)]
+        return _lapack.generalized_eigvals(Mp, Np)

@@ -1,0 +1,192 @@
+"""SciPy's eigenvalue drivers of the stability tools, called with the GIL released.
+
+A population study runs its pilots on two threads. SciPy's wrappers of ``?geev``,
+``?ggev`` and ``?gees`` hold the GIL for the whole LAPACK call, so the threads took turns
+on the open loop's eigenvalues, the QZ zeros and the ordered Schur form of each pilot.
+Here the same routines of the same library (the addresses ``scipy.linalg.cython_lapack``
+exports, through :func:`masst.sweep._lapack._routine`) are called through :mod:`ctypes`,
+which releases the GIL around a foreign call, with the arguments SciPy passes: a
+column-major copy of the matrices, the workspace size from the same query (``lwork``
+picks the blocking, so it must be SciPy's), the same job flags. The numbers are SciPy's
+bit for bit (tested). Where an address is missing, or LAPACK reports an error, SciPy's
+wrapper is called instead (and raises as it does).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+
+import numpy as np
+import scipy.linalg
+
+from ..sweep._lapack import _routine
+
+__all__ = ["eigvals", "generalized_eigvals", "ordered_schur"]
+
+
+def _int(v: int = 0) -> ctypes.c_int:
+    return ctypes.c_int(v)
+
+
+def _ref(x):
+    return ctypes.byref(x)
+
+
+@functools.cache
+def _geev_lwork(n: int) -> int:
+    """SciPy's workspace for ``eigvals`` (``dgeev_lwork`` with neither eigenvector set)."""
+    geev_lwork, = scipy.linalg.get_lapack_funcs(("geev_lwork",), dtype=np.float64)
+    return int(scipy.linalg.lapack._compute_lwork(geev_lwork, n, compute_vl=0, compute_vr=0))
+
+
+def eigvals(A: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.eigvals(A)`` of a real square matrix, GIL released.
+
+    Examples
+    --------
+    >>> eigvals(np.array([[0.0, 1.0], [-2.0, -2.0]]))
+    array([-1.+1.j, -1.-1.j])
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    fn = _routine("dgeev", 14)
+    if fn is None or n < 1 or A.shape != (n, n) or not np.isfinite(A).all():
+        return scipy.linalg.eigvals(A)
+    a = np.array(A, dtype=float, order="F")
+    wr, wi, dummy = np.empty(n), np.empty(n), np.empty(1)
+    lwork = _geev_lwork(n)
+    work = np.empty(max(lwork, 1))
+    c_n, one, lw, info = _int(n), _int(1), _int(lwork), _int()
+    no = ctypes.c_char(b"N")
+    fn(_ref(no), _ref(no), _ref(c_n), a.ctypes.data, _ref(c_n), wr.ctypes.data,
+       wi.ctypes.data, dummy.ctypes.data, _ref(one), dummy.ctypes.data, _ref(one),
+       work.ctypes.data, _ref(lw), _ref(info))
+    if info.value != 0:
+        return scipy.linalg.eigvals(A)
+    return wr + 1j * wi
+
+
+@functools.cache
+def _ggev_lwork(n: int) -> int:
+    """SciPy's workspace for ``eigvals(A, B)``: its query asks for both eigenvector sets."""
+    fn = _routine("dggev", 17)
+    a, b = np.zeros((n, n), order="F"), np.zeros((n, n), order="F")
+    ar, ai, be = np.empty(n), np.empty(n), np.empty(n)
+    vl, vr, work = np.empty((n, n), order="F"), np.empty((n, n), order="F"), np.empty(1)
+    c_n, lw, info = _int(n), _int(-1), _int()
+    v = ctypes.c_char(b"V")
+    fn(_ref(v), _ref(v), _ref(c_n), a.ctypes.data, _ref(c_n), b.ctypes.data, _ref(c_n),
+       ar.ctypes.data, ai.ctypes.data, be.ctypes.data, vl.ctypes.data, _ref(c_n),
+       vr.ctypes.data, _ref(c_n), work.ctypes.data, _ref(lw), _ref(info))
+    return int(np.asarray(work[0]).astype(np.int_)) if info.value == 0 else -1
+
+
+def generalized_eigvals(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.eigvals(A, B)`` of a real square pencil, GIL released
+    (``alpha / beta``: infinite eigenvalues come out as inf or nan, as SciPy's).
+
+    Examples
+    --------
+    >>> generalized_eigvals(np.diag([2.0, 1.0]), np.diag([1.0, 0.0]))
+    array([ 2.+0.j, inf+0.j])
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    fn = _routine("dggev", 17)
+    if (fn is None or n < 1 or A.shape != (n, n) or B.shape != (n, n)
+            or not (np.isfinite(A).all() and np.isfinite(B).all())):
+        return scipy.linalg.eigvals(A, B)
+    lwork = _ggev_lwork(n)
+    if lwork < 1:
+        return scipy.linalg.eigvals(A, B)
+    a, b = np.array(A, dtype=float, order="F"), np.array(B, dtype=float, order="F")
+    ar, ai, be, dummy = np.empty(n), np.empty(n), np.empty(n), np.empty(1)
+    work = np.empty(lwork)
+    c_n, one, lw, info = _int(n), _int(1), _int(lwork), _int()
+    no = ctypes.c_char(b"N")
+    fn(_ref(no), _ref(no), _ref(c_n), a.ctypes.data, _ref(c_n), b.ctypes.data, _ref(c_n),
+       ar.ctypes.data, ai.ctypes.data, be.ctypes.data, dummy.ctypes.data, _ref(one),
+       dummy.ctypes.data, _ref(one), work.ctypes.data, _ref(lw), _ref(info))
+    if info.value != 0:
+        return scipy.linalg.eigvals(A, B)
+    return _quotients(ar + 1j * ai, be)
+
+
+def _quotients(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
+    """``alpha / beta`` as SciPy's ``eig`` forms them (inf where only ``beta`` is 0, nan
+    where both are)."""
+    w = np.empty_like(alpha)
+    alpha_zero, beta_zero = alpha == 0, beta == 0
+    w[~beta_zero] = alpha[~beta_zero] / beta[~beta_zero]
+    w[~alpha_zero & beta_zero] = np.inf
+    w[alpha_zero & beta_zero] = np.nan if np.all(alpha.imag == 0) else complex(np.nan, np.nan)
+    return w
+
+
+@functools.cache
+def _gees_lwork(n: int) -> int:
+    """SciPy's workspace for ``schur``: its query (no sorting, Schur vectors)."""
+    fn = _routine("dgees", 15)
+    a, vs = np.zeros((n, n), order="F"), np.empty((n, n), order="F")
+    wr, wi, work = np.empty(n), np.empty(n), np.empty(1)
+    bwork = np.zeros(n, dtype=np.intc)
+    c_n, sdim, lw, info = _int(n), _int(), _int(-1), _int()
+    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"N")
+    fn(_ref(jobvs), _ref(sort), None, _ref(c_n), a.ctypes.data, _ref(c_n), _ref(sdim),
+       wr.ctypes.data, wi.ctypes.data, vs.ctypes.data, _ref(c_n), work.ctypes.data,
+       _ref(lw), bwork.ctypes.data, _ref(info))
+    return int(np.asarray(work[0]).astype(np.int_)) if info.value == 0 else -1
+
+
+#: LAPACK's LOGICAL FUNCTION SELECT(WR, WI) of dgees
+_SELECT = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_double),
+                           ctypes.POINTER(ctypes.c_double))
+
+
+def ordered_schur(A: np.ndarray, select) -> tuple[np.ndarray, np.ndarray, int]:
+    """``scipy.linalg.schur(A, output="real", sort=select)`` of a real square matrix:
+    ``(T, Z, sdim)``, the eigenvalues ``re + j im`` with ``select(re, im)`` true leading,
+    GIL released except while ``select`` runs (once per eigenvalue).
+
+    Examples
+    --------
+    >>> T, Z, sdim = ordered_schur(np.diag([-1.0, 2.0]), lambda re, im: re > 0)
+    >>> float(T[0, 0]), sdim
+    (2.0, 1)
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    fn = _routine("dgees", 15)
+    lwork = _gees_lwork(n) if fn is not None and n >= 1 else -1
+
+    def scipy_schur():
+        return scipy.linalg.schur(A, output="real", sort=select)
+
+    if lwork < 1 or A.shape != (n, n) or not np.isfinite(A).all():
+        return scipy_schur()
+    failed = []
+
+    def chosen(re, im):
+        try:
+            return 1 if select(re[0], im[0]) else 0
+        except BaseException as exc:   # an exception cannot cross LAPACK: re-raised below
+            failed.append(exc)
+            return 0
+
+    callback = _SELECT(chosen)
+    a = np.array(A, dtype=float, order="F")
+    vs = np.empty((n, n), dtype=float, order="F")
+    wr, wi, work = np.empty(n), np.empty(n), np.empty(lwork)
+    bwork = np.zeros(n, dtype=np.intc)
+    c_n, sdim, lw, info = _int(n), _int(), _int(lwork), _int()
+    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"S")
+    fn(_ref(jobvs), _ref(sort), ctypes.cast(callback, ctypes.c_void_p), _ref(c_n),
+       a.ctypes.data, _ref(c_n), _ref(sdim), wr.ctypes.data, wi.ctypes.data,
+       vs.ctypes.data, _ref(c_n), work.ctypes.data, _ref(lw), bwork.ctypes.data, _ref(info))
+    if failed:
+        raise failed[0]
+    if info.value != 0:   # SciPy raises the matching error
+        return scipy_schur()
+    return a, vs, sdim.value

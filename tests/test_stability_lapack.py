@@ -1,0 +1,80 @@
+"""The stability tools' eigenvalue drivers called without the GIL are SciPy's, bit for bit."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from masst.stability import _lapack
+from masst.sweep._lapack import _routine
+
+
+def _cases():
+    rng = np.random.default_rng(11)
+    out = [rng.standard_normal((n, n)) for n in (1, 2, 3, 17, 64, 131)]
+    jordan = np.diag(np.full(6, -0.5)) + np.diag(np.ones(5), 1)     # defective
+    rigid = np.zeros((4, 4))
+    rigid[0, 1] = rigid[2, 3] = 1.0                                 # rigid-body Jordan blocks
+    osc = np.array([[0.0, 1.0], [-(2 * np.pi * 27.5) ** 2, -0.3]])  # a complex pair
+    graded = rng.standard_normal((40, 40)) * np.logspace(-6, 6, 40)[:, None]
+    return out + [jordan, rigid, osc, np.zeros((3, 3)), graded]
+
+
+def _same(x, y):
+    return x.shape == y.shape and x.dtype == y.dtype and x.tobytes() == y.tobytes()
+
+
+@pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
+def test_eigvals_are_scipys_bit_for_bit(A):
+    assert _same(_lapack.eigvals(A), scipy.linalg.eigvals(A))
+    assert _routine("dgeev", 14) is not None   # the GIL-free path was taken
+
+
+@pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
+def test_pencil_eigvals_are_scipys_bit_for_bit(A):
+    n = A.shape[0]
+    # the transmission-zero pencil's shape: a singular B (infinite eigenvalues), and a
+    # row and column of zeros (0/0: nan)
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n], M[:n, n], M[n, :n] = A, 1.0, np.arange(1.0, n + 1)
+    N = np.zeros_like(M)
+    N[:n, :n] = np.eye(n)
+    with np.errstate(all="ignore"):
+        ref = scipy.linalg.eigvals(M, N)
+    assert np.isinf(ref).any() or np.isnan(ref).any()
+    assert _same(_lapack.generalized_eigvals(M, N), ref)
+    assert _same(_lapack.generalized_eigvals(A, np.eye(n)), scipy.linalg.eigvals(A, np.eye(n)))
+
+
+@pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
+def test_ordered_schur_is_scipys_bit_for_bit(A):
+    def outside(re, im):
+        return re * re + im * im > 0.25
+    T0, Z0, sdim0 = scipy.linalg.schur(A, output="real", sort=outside)
+    T, Z, sdim = _lapack.ordered_schur(A, outside)
+    assert _same(T, T0) and _same(Z, Z0) and sdim == sdim0
+
+
+def test_ordered_schur_raises_what_its_select_raises():
+    def broken(re, im):
+        raise ZeroDivisionError("select")
+    with pytest.raises(ZeroDivisionError, match="select"):
+        _lapack.ordered_schur(np.diag([1.0, 2.0]), broken)
+
+
+def test_without_the_lapack_addresses_scipys_wrappers_are_used(monkeypatch):
+    A = np.random.default_rng(12).standard_normal((9, 9))
+    monkeypatch.setattr(_lapack, "_routine", lambda name, n_args: None)
+    assert _same(_lapack.eigvals(A), scipy.linalg.eigvals(A))
+    assert _same(_lapack.generalized_eigvals(A, np.eye(9)), scipy.linalg.eigvals(A, np.eye(9)))
+    T, Z, sdim = _lapack.ordered_schur(A, lambda re, im: re > 0)
+    T0, Z0, sdim0 = scipy.linalg.schur(A, output="real", sort=lambda re, im: re > 0)
+    assert _same(T, T0) and _same(Z, Z0) and sdim == sdim0
+
+
+def test_inputs_are_left_alone():
+    A = np.asfortranarray(np.random.default_rng(13).standard_normal((12, 12)))
+    before = A.copy()
+    _lapack.eigvals(A)
+    _lapack.generalized_eigvals(A, np.eye(12))
+    _lapack.ordered_schur(A, lambda re, im: re > 0)
+    assert np.array_equal(A, before)
