@@ -5,7 +5,6 @@ import pytest
 import scipy.linalg
 
 from masst.stability import _lapack
-from masst.sweep._lapack import _routine
 
 
 def _cases():
@@ -26,7 +25,7 @@ def _same(x, y):
 @pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
 def test_eigvals_are_scipys_bit_for_bit(A):
     assert _same(_lapack.eigvals(A), scipy.linalg.eigvals(A))
-    assert _routine("dgeev", 14) is not None   # the GIL-free path was taken
+    assert _lapack._routine("dgeev", 14) is not None   # the GIL-free path was taken
 
 
 @pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")

@@ -4,7 +4,7 @@ A population study runs its pilots on two threads. SciPy's wrappers of ``?geev``
 ``?ggev`` and ``?gees`` hold the GIL for the whole LAPACK call, so the threads took turns
 on the open loop's eigenvalues, the QZ zeros and the ordered Schur form of each pilot.
 Here the same routines of the same library (the addresses ``scipy.linalg.cython_lapack``
-exports, through :func:`masst.sweep._lapack._routine`) are called through :mod:`ctypes`,
+exports) are called through :mod:`ctypes`,
 which releases the GIL around a foreign call, with the arguments SciPy passes: a
 column-major copy of the matrices, the workspace size from the same query (``lwork``
 picks the blocking, so it must be SciPy's), the same job flags. The numbers are SciPy's
@@ -20,9 +20,28 @@ import functools
 import numpy as np
 import scipy.linalg
 
-from ..sweep._lapack import _routine
-
 __all__ = ["eigvals", "generalized_eigvals", "ordered_schur"]
+
+
+@functools.cache
+def _routine(name: str, n_args: int):
+    """LAPACK routine ``name`` of SciPy's library as a ctypes function (GIL released;
+    every argument by reference, as Fortran takes them), or None."""
+    try:
+        from scipy.linalg import cython_lapack
+
+        capsule = cython_lapack.__pyx_capi__[name]
+        api = ctypes.pythonapi
+        api.PyCapsule_GetName.restype = ctypes.c_char_p
+        api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+        api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+        api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+        address = api.PyCapsule_GetPointer(capsule, api.PyCapsule_GetName(capsule))
+    except (ImportError, AttributeError, KeyError, ValueError, OSError):
+        return None
+    if not address:
+        return None
+    return ctypes.CFUNCTYPE(None, *(ctypes.c_void_p,) * n_args)(address)
 
 
 def _int(v: int = 0) -> ctypes.c_int:
