@@ -312,3 +312,17 @@ def test_validate_reads_a_valid_file_without_jsonschema_or_h5py():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_without_jsonschema_rs_every_file_goes_to_jsonschema(monkeypatch):
+    # the compiled check is an optimisation: without it the same problems are found
+    from masst.loader import assembly_file
+
+    monkeypatch.setitem(sys.modules, "jsonschema_rs", None)   # import fails
+    from masst.io.yaml_source import load_located
+
+    valid = load_located(masst.assemblies_dir() / "minimal.yaml").data
+    assert not assembly_file._valid_at_once(valid, assembly_file._schema())
+    assert load_assembly("reference").name == "reference_helicopter"
+    with pytest.raises(SpecError, match="unknown key 'optoins'"):
+        load_assembly(BAD / "unknown_key.yaml")
