@@ -77,3 +77,21 @@ def test_inputs_are_left_alone():
     _lapack.generalized_eigvals(A, np.eye(12))
     _lapack.ordered_schur(A, lambda re, im: re > 0)
     assert np.array_equal(A, before)
+
+
+def _same_layout(x, y):
+    return _same(x, y) and x.flags.f_contiguous == y.flags.f_contiguous
+
+
+@pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
+def test_schur_hessenberg_and_sylvester_are_scipys_bit_for_bit(A):
+    T0, Z0 = scipy.linalg.schur(A, output="real")
+    T, Z = _lapack.real_schur(A)
+    assert _same_layout(T, T0) and _same_layout(Z, Z0)
+    H0, Q0 = scipy.linalg.hessenberg(A, calc_q=True)
+    H, Q = _lapack.hessenberg(A)
+    assert _same_layout(H, H0) and _same_layout(Q, Q0)
+    n = A.shape[0]
+    b = np.diag(np.arange(1.0, 4.0)) * (1.0 + np.abs(A).max()) + 0.3   # spectra apart
+    q = np.random.default_rng(n).standard_normal((n, 3))
+    assert _same_layout(_lapack.solve_sylvester(A, b, q), scipy.linalg.solve_sylvester(A, b, q))

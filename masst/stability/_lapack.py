@@ -1,8 +1,9 @@
 """SciPy's eigenvalue drivers of the stability tools, called with the GIL released.
 
 A population study runs its pilots on two threads. SciPy's wrappers of ``?geev``,
-``?ggev`` and ``?gees`` hold the GIL for the whole LAPACK call, so the threads took turns
-on the open loop's eigenvalues, the QZ zeros and the ordered Schur form of each pilot.
+``?ggev``, ``?gees``, ``?gehrd`` and ``?orghr`` hold the GIL for the whole LAPACK call, so
+the threads took turns on the open loop's eigenvalues, the QZ zeros, the Schur and
+Hessenberg forms of each pilot.
 Here the same routines of the same library (the addresses ``scipy.linalg.cython_lapack``
 exports) are called through :mod:`ctypes`,
 which releases the GIL around a foreign call, with the arguments SciPy passes: a
@@ -20,7 +21,8 @@ import functools
 import numpy as np
 import scipy.linalg
 
-__all__ = ["eigvals", "generalized_eigvals", "ordered_schur"]
+__all__ = ["eigvals", "generalized_eigvals", "ordered_schur", "real_schur", "solve_sylvester",
+           "hessenberg"]
 
 
 @functools.cache
@@ -209,3 +211,100 @@ def ordered_schur(A: np.ndarray, select) -> tuple[np.ndarray, np.ndarray, int]:
     if info.value != 0:   # SciPy raises the matching error
         return scipy_schur()
     return a, vs, sdim.value
+
+
+def real_schur(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.linalg.schur(A, output="real")``: ``(T, Z)``, GIL released.
+
+    Examples
+    --------
+    >>> T, Z = real_schur(np.array([[0.0, 1.0], [-4.0, -0.4]]))
+    >>> bool(np.allclose(Z @ T @ Z.T, [[0.0, 1.0], [-4.0, -0.4]]))
+    True
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    fn = _routine("dgees", 15)
+    lwork = _gees_lwork(n) if fn is not None and n >= 1 else -1
+    if lwork < 1 or A.shape != (n, n) or not np.isfinite(A).all():
+        return scipy.linalg.schur(A, output="real")
+    a = np.array(A, dtype=float, order="F")
+    vs = np.empty((n, n), dtype=float, order="F")
+    wr, wi, work = np.empty(n), np.empty(n), np.empty(lwork)
+    bwork = np.zeros(n, dtype=np.intc)
+    c_n, sdim, lw, info = _int(n), _int(), _int(lwork), _int()
+    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"N")
+    fn(_ref(jobvs), _ref(sort), None, _ref(c_n), a.ctypes.data, _ref(c_n), _ref(sdim),
+       wr.ctypes.data, wi.ctypes.data, vs.ctypes.data, _ref(c_n), work.ctypes.data,
+       _ref(lw), bwork.ctypes.data, _ref(info))
+    if info.value != 0:
+        return scipy.linalg.schur(A, output="real")
+    return a, vs
+
+
+def solve_sylvester(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.solve_sylvester(a, b, q)`` (``a X + X b = q``) of real matrices, the
+    same steps with the two Schur forms (most of its time) computed with the GIL released.
+
+    Examples
+    --------
+    >>> X = solve_sylvester(np.array([[-3.0]]), np.array([[1.0]]), np.array([[4.0]]))
+    >>> X.tolist()
+    [[-2.0]]
+    """
+    a, b, q = (np.asarray(x, dtype=float) for x in (a, b, q))
+    if a.size == 0 or b.size == 0:
+        return scipy.linalg.solve_sylvester(a, b, q)
+    r, u = real_schur(a)
+    s, v = real_schur(b.conj().transpose())
+    f = np.dot(np.dot(u.conj().transpose(), q), v)
+    trsyl, = scipy.linalg.get_lapack_funcs(("trsyl",), (r, s, f))
+    y, scale, info = trsyl(r, s, f, tranb="C")
+    if info < 0:
+        return scipy.linalg.solve_sylvester(a, b, q)   # raises SciPy's error
+    y = scale * y
+    return np.dot(np.dot(u, y), v.conj().transpose())
+
+
+@functools.cache
+def _hessenberg_lworks(n: int) -> tuple[int, int]:
+    """SciPy's workspaces for ``hessenberg`` (dgehrd, dorghr over rows 0..n-1)."""
+    gehrd_lwork, orghr_lwork = scipy.linalg.get_lapack_funcs(("gehrd_lwork", "orghr_lwork"),
+                                                             dtype=np.float64)
+    lapack = scipy.linalg.lapack
+    return (int(lapack._compute_lwork(gehrd_lwork, n, lo=0, hi=n - 1)),
+            int(lapack._compute_lwork(orghr_lwork, n, lo=0, hi=n - 1)))
+
+
+def hessenberg(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``scipy.linalg.hessenberg(A, calc_q=True)``: ``(H, Q)`` with ``A = Q H Q^T``, GIL
+    released (SciPy balances with job ``N`` first, which leaves ``A`` as it is).
+
+    Examples
+    --------
+    >>> H, Q = hessenberg(np.arange(16.0).reshape(4, 4))
+    >>> bool(np.allclose(Q @ H @ Q.T, np.arange(16.0).reshape(4, 4))), float(H[3, 0])
+    (True, 0.0)
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    gehrd, orghr = _routine("dgehrd", 9), _routine("dorghr", 9)
+    if (gehrd is None or orghr is None or n <= 2 or A.shape != (n, n)
+            or not np.isfinite(A).all()):
+        return scipy.linalg.hessenberg(A, calc_q=True)
+    lw_h, lw_q = _hessenberg_lworks(n)
+    a = np.array(A, dtype=float, order="F")
+    tau, info = np.empty(max(n - 1, 1)), _int()
+    c_n, ilo, ihi = _int(n), _int(1), _int(n)
+    work = np.empty(max(lw_h, lw_q, 1))
+    # dgehrd(n, ilo, ihi, a, lda, tau, work, lwork, info); dorghr likewise
+    gehrd(_ref(c_n), _ref(ilo), _ref(ihi), a.ctypes.data, _ref(c_n), tau.ctypes.data,
+          work.ctypes.data, _ref(_int(lw_h)), _ref(info))
+    if info.value != 0:
+        return scipy.linalg.hessenberg(A, calc_q=True)
+    h = np.triu(a, -1)
+    orghr(_ref(c_n), _ref(ilo), _ref(ihi), a.ctypes.data, _ref(c_n), tau.ctypes.data,
+          work.ctypes.data, _ref(_int(lw_q)), _ref(info))
+    if info.value != 0:
+        return scipy.linalg.hessenberg(A, calc_q=True)
+    return h, a

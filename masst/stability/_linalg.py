@@ -30,7 +30,7 @@ from ..errors import AlgebraicLoopError
 from . import _lapack
 from ._eig import lower_hessenberg_eigvals
 
-__all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "exact_evaluator",
+__all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "exact_evaluator", "reduced_loop",
            "closed_loop_matrix",
            "closed_loop_eigvals", "at_origin", "transmission_zeros"]
 
@@ -65,7 +65,7 @@ class HessenbergEvaluator:
         self.n = A.shape[0]
         self.D = np.asarray(D, dtype=float)
         if self.n:
-            H, Q = scipy.linalg.hessenberg(A, calc_q=True)
+            H, Q = _lapack.hessenberg(A)
             self.H = np.triu(H, -1)
             self.B = Q.T @ np.asarray(B, dtype=float)
             self.C = np.asarray(C, dtype=float) @ Q
@@ -282,7 +282,7 @@ def _staircase(A: np.ndarray, B: np.ndarray, rtol: float):
         if not np.linalg.norm(B) > rtol * scale_b:
             return A.copy(), B.copy(), np.eye(n), 0, norm_a, norm_b
         Q, _ = scipy.linalg.qr(B)                        # Q^T b = (r, 0, ..., 0)
-        H, W = scipy.linalg.hessenberg(Q.T @ A @ Q, calc_q=True)
+        H, W = _lapack.hessenberg(Q.T @ A @ Q)
         Z = Q @ W
         nc = _rank_from_subdiagonal(np.abs(np.diagonal(H, -1)), rtol * scale_a)
         return H, Z.T @ B, Z, nc, norm_a, norm_b
@@ -358,7 +358,18 @@ def _structural_part(A: np.ndarray, B: np.ndarray, C: np.ndarray):
     return A, B, C, fixed
 
 
-def exact_evaluator(A, B, C, D) -> HessenbergEvaluator:
+def reduced_loop(A, B, C) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+    """``(A, B, C, fixed)``: the loop without its structural states (:func:`_structural_part`),
+    balanced (:func:`_balanced`), and the removed states' eigenvalues, what both
+    :func:`exact_evaluator` and :func:`minimal_part` start from (``reduced=``)."""
+    A, B, C, fixed = _structural_part(np.asarray(A, dtype=float), np.asarray(B, dtype=float),
+                                      np.asarray(C, dtype=float))
+    if A.shape[0]:
+        A, B, C = _balanced(A, B, C)
+    return A, B, C, fixed
+
+
+def exact_evaluator(A, B, C, D, *, reduced=None) -> HessenbergEvaluator:
     """Point evaluator of ``C (s I - A)^-1 B + D`` accurate to the model's own rounding.
 
     The loop without the states that are removed by structure alone
@@ -372,13 +383,10 @@ def exact_evaluator(A, B, C, D) -> HessenbergEvaluator:
     pilot loops that made ``L(jw)`` wrong by 4e-9 relative at 3 Hz and 1e-7 at 0.2 Hz
     against a 40-digit evaluation, and the error changed with every BLAS kernel; this
     evaluator is within 1e-13 at 3 Hz and 5e-12 at 0.2 Hz there.
+
+    ``reduced``: :func:`reduced_loop` of ``(A, B, C)`` where already computed.
     """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    C = np.asarray(C, dtype=float)
-    A, B, C, _ = _structural_part(A, B, C)
-    if A.shape[0]:
-        A, B, C = _balanced(A, B, C)
+    A, B, C, _ = reduced_loop(A, B, C) if reduced is None else reduced
     return HessenbergEvaluator(A, B, C, D)
 
 
@@ -429,13 +437,13 @@ def _without_origin_cluster(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.n
         return A, B, C, np.zeros(0, dtype=complex)
     T11, T12, T22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
     # [[I, X], [0, I]] decouples the cluster: T11 X - X T22 = -T12 (separation >= the gap)
-    X = scipy.linalg.solve_sylvester(T11, -T22, -T12)
+    X = _lapack.solve_sylvester(T11, -T22, -T12)
     Bz, Cz = Z.T @ B, C @ Z
     return (np.ascontiguousarray(T11), Bz[:sdim] - X @ Bz[sdim:], Cz[:, :sdim],
             _lapack.eigvals(T22))
 
 
-def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
+def minimal_part(A, B, C, D, rtol: float = 1e-9, *, reduced=None) -> MinimalPart:
     """Controllable-and-observable part of ``(A, B, C, D)`` and the fixed modes.
 
     Two orthogonal staircases (controllability, then observability of the
@@ -446,6 +454,8 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
     ----------
     rtol : float
         Relative rank tolerance of the staircase SVDs.
+    reduced : tuple, optional
+        :func:`reduced_loop` of ``(A, B, C)`` where already computed.
 
     Examples
     --------
@@ -456,13 +466,10 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9) -> MinimalPart:
     >>> mp.A.shape, mp.fixed_modes
     ((1, 1), array([-2.+0.j]))
     """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    C = np.asarray(C, dtype=float)
     D = np.asarray(D, dtype=float)
-    A, B, C, fixed = _structural_part(A, B, C)
+    A, B, C, fixed = reduced_loop(A, B, C) if reduced is None else reduced
+    fixed = list(fixed)
     if A.shape[0]:
-        A, B, C = _balanced(A, B, C)
         A, B, C, at_zero = _without_origin_cluster(A, B, C, D)
         if at_zero.size:
             fixed.append(at_zero)

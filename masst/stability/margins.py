@@ -44,6 +44,7 @@ from ._linalg import (
     closed_loop_eigvals,
     exact_evaluator,
     minimal_part,
+    reduced_loop,
     transmission_zeros,
 )
 
@@ -284,9 +285,10 @@ class _Loop:
         self.gain = 1.0
         self.base = self
         self.grids: dict = {}   # grid key -> _Grid of the unit-gain loop, shared when scaled
-        self.mp = minimal_part(loop.A, loop.B, loop.C, loop.D, rtol)
+        reduced = reduced_loop(loop.A, loop.B, loop.C)   # what both start from
+        self.mp = minimal_part(loop.A, loop.B, loop.C, loop.D, rtol, reduced=reduced)
         self.eval = HessenbergEvaluator(self.mp.A, self.mp.B, self.mp.C, self.mp.D)
-        self.exact = exact_evaluator(loop.A, loop.B, loop.C, loop.D)
+        self.exact = exact_evaluator(loop.A, loop.B, loop.C, loop.D, reduced=reduced)
         self.poles = self.mp.poles()
         self.zeros = transmission_zeros(self.mp.A, self.mp.B, self.mp.C, self.mp.D,
                                         poles=self.poles)
