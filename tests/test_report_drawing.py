@@ -153,6 +153,24 @@ def test_the_worker_exits_when_its_parent_is_killed(tmp_path):
     assert _wait_gone(worker), "the worker outlived its parent"
 
 
+def test_the_worker_preloads_the_modules_named_and_says_when_it_cannot(capfd):
+    """``preload`` imports the modules in the worker before the next job (the root-locus
+    figure's masst.stability while the worker would wait); a module that cannot be
+    imported is reported on standard error and the worker goes on."""
+    from masst.report import drawing
+
+    names = ("masst.report.loop_plots", "masst.stability.plots")
+    with figure_drawer() as drawer:
+        assert drawer.submit(FigureJob(drawing._imported, names)).result(timeout=120) == \
+            [False, False]
+        drawer.preload(*names)
+        drawer.preload("masst.no_such_module")
+        assert drawer.submit(FigureJob(drawing._imported, names)).result(timeout=120) == \
+            [True, True]
+    assert "preloading failed: ModuleNotFoundError: No module named 'masst.no_such_module'" \
+        in capfd.readouterr().err
+
+
 def test_serial_drawer_raises_where_the_figure_is_asked_for():
     drawer = SerialDrawer()
     future = drawer.submit(FigureJob(operator.truediv, (1.0, 0.0), "fails"))

@@ -166,7 +166,7 @@ class WorkerDrawer(SerialDrawer):
     def preload(self, *modules: str) -> None:
         """Have the worker import ``modules`` now (before the figures that need them)."""
         if modules:
-            self._outbox.put((_PRELOAD, pickle.dumps((_import_modules, modules))))
+            self._outbox.put((_PRELOAD, pickle.dumps((_import_modules, (modules,)))))
 
     def submit(self, job: FigureJob) -> Future:
         """A future of ``job``'s PNG, drawn by the worker."""
@@ -265,6 +265,11 @@ def _import_modules(modules) -> None:
         importlib.import_module(name)
 
 
+def _imported(*modules: str) -> list[bool]:
+    """Whether each of ``modules`` is imported in this process (a job for the tests)."""
+    return [name in sys.modules for name in modules]
+
+
 def serve() -> None:
     """The worker process: draw the jobs read from standard input, in order, and write
     each one's PNG bytes (or its exception) to standard output; stop at the end of the
@@ -283,7 +288,10 @@ def serve() -> None:
             exc.add_note("(in the figure worker process)\n" + "".join(
                 traceback.format_exception(exc)).rstrip())
             value, ok = exc, False
-        if key == _PRELOAD:   # a module that fails to load: the job needing it says why
+        if key == _PRELOAD:   # no answer; the job needing a module that failed says why
+            if not ok:
+                print(f"masst figure worker: preloading failed: {type(value).__name__}: "
+                      f"{value}", file=sys.stderr, flush=True)
             continue
         try:
             answer = pickle.dumps((ok, value), protocol=pickle.HIGHEST_PROTOCOL)
