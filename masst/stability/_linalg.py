@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from ..core import lapack
 from ..core.eigen_bounds import at_origin as origin_mask
 from ..errors import AlgebraicLoopError
-from . import _lapack
 from ._eig import lower_hessenberg_eigvals
 
 __all__ = ["HessenbergEvaluator", "MinimalPart", "minimal_part", "exact_evaluator", "reduced_loop",
@@ -65,7 +65,7 @@ class HessenbergEvaluator:
         self.n = A.shape[0]
         self.D = np.asarray(D, dtype=float)
         if self.n:
-            H, Q = _lapack.hessenberg(A)
+            H, Q = lapack.hessenberg(A)
             self.H = np.triu(H, -1)
             self.B = Q.T @ np.asarray(B, dtype=float)
             self.C = np.asarray(C, dtype=float) @ Q
@@ -256,7 +256,7 @@ class MinimalPart:
             return np.zeros(0, dtype=complex)
         if self.lower_hessenberg and self.A.shape[0] >= HESSENBERG_EIG_MIN_STATES:
             return lower_hessenberg_eigvals(self.A)
-        return _lapack.eigvals(self.A)
+        return lapack.eigvals(self.A)
 
 
 def _staircase(A: np.ndarray, B: np.ndarray, rtol: float):
@@ -282,7 +282,7 @@ def _staircase(A: np.ndarray, B: np.ndarray, rtol: float):
         if not np.linalg.norm(B) > rtol * scale_b:
             return A.copy(), B.copy(), np.eye(n), 0, norm_a, norm_b
         Q, _ = scipy.linalg.qr(B)                        # Q^T b = (r, 0, ..., 0)
-        H, W = _lapack.hessenberg(Q.T @ A @ Q)
+        H, W = lapack.hessenberg(Q.T @ A @ Q)
         Z = Q @ W
         nc = _rank_from_subdiagonal(np.abs(np.diagonal(H, -1)), rtol * scale_a)
         return H, Z.T @ B, Z, nc, norm_a, norm_b
@@ -349,7 +349,7 @@ def _structural_part(A: np.ndarray, B: np.ndarray, C: np.ndarray):
                 keep &= ~drop
             if not keep.all():
                 gone = ~keep
-                fixed.append(_lapack.eigvals(A[np.ix_(gone, gone)]))
+                fixed.append(lapack.eigvals(A[np.ix_(gone, gone)]))
                 A, B, C = A[np.ix_(keep, keep)], B[keep], C[:, keep]
                 removed = True
                 break
@@ -425,7 +425,7 @@ def _without_origin_cluster(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.n
     """
     n = A.shape[0]
     r0 = math.sqrt(n * np.finfo(float).eps) * float(np.linalg.norm(A, "fro"))
-    T, Z, sdim = _lapack.ordered_schur(A, lambda re, im: re * re + im * im > r0 * r0)
+    T, Z, sdim = lapack.ordered_schur(A, lambda re, im: re * re + im * im > r0 * r0)
     k = n - sdim
     if k == 0 or k == n:
         return A, B, C, np.zeros(0, dtype=complex)
@@ -437,10 +437,10 @@ def _without_origin_cluster(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.n
         return A, B, C, np.zeros(0, dtype=complex)
     T11, T12, T22 = T[:sdim, :sdim], T[:sdim, sdim:], T[sdim:, sdim:]
     # [[I, X], [0, I]] decouples the cluster: T11 X - X T22 = -T12 (separation >= the gap)
-    X = _lapack.solve_sylvester(T11, -T22, -T12)
+    X = lapack.solve_sylvester(T11, -T22, -T12)
     Bz, Cz = Z.T @ B, C @ Z
     return (np.ascontiguousarray(T11), Bz[:sdim] - X @ Bz[sdim:], Cz[:, :sdim],
-            _lapack.eigvals(T22))
+            lapack.eigvals(T22))
 
 
 def minimal_part(A, B, C, D, rtol: float = 1e-9, *, reduced=None) -> MinimalPart:
@@ -480,7 +480,7 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9, *, reduced=None) -> MinimalPart
     Az, Bz, Z, nc, _, _ = _staircase(A, B, rtol)
     gain_data, lower_hessenberg = None, False
     if nc < n:
-        fixed.append(_lapack.eigvals(Az[nc:, nc:]))
+        fixed.append(lapack.eigvals(Az[nc:, nc:]))
     Ac, Bc, Cc = Az[:nc, :nc], Bz[:nc], (C @ Z)[:, :nc]
     if nc:
         AwT, CwT, W, no, norm_ac, norm_cc = _staircase(np.ascontiguousarray(Ac.T),
@@ -489,7 +489,7 @@ def minimal_part(A, B, C, D, rtol: float = 1e-9, *, reduced=None) -> MinimalPart
             gain_data = (np.abs(np.diagonal(AwT, -1)).copy(), norm_ac, norm_cc, no)
         Aw = AwT.T
         if no < nc:
-            fixed.append(_lapack.eigvals(Aw[no:, no:]))
+            fixed.append(lapack.eigvals(Aw[no:, no:]))
         Am, Bm, Cm = Aw[:no, :no], (W.T @ Bc)[:no], CwT.T[:, :no]
         if Cc.shape[0] == 1 and no:
             lower_hessenberg = _first_state_only(Cm) and not np.any(np.triu(Am, 2))
@@ -558,7 +558,7 @@ def closed_loop_eigvals(mp: MinimalPart, gain: float = 1.0, owner: str = "loop")
         return np.zeros(0, dtype=complex)
     if mp.lower_hessenberg and Acl.shape[0] >= HESSENBERG_EIG_MIN_STATES:
         return lower_hessenberg_eigvals(Acl)
-    return _lapack.eigvals(Acl)
+    return lapack.eigvals(Acl)
 
 
 def at_origin(mp: MinimalPart, gain: float, ev: np.ndarray) -> np.ndarray:
@@ -602,7 +602,7 @@ def transmission_zeros(A, B, C, D, poles=None) -> np.ndarray:
         return np.zeros(0, dtype=complex)
     z = _pencil_eigvals(A, B, C, D)
     if poles is None:
-        poles = _lapack.eigvals(A)
+        poles = lapack.eigvals(A)
     scale = max(1.0, float(np.abs(poles).max()), np.linalg.norm(A, 1))
     return z[np.isfinite(z) & (np.abs(z) <= 1e4 * scale)]
 
@@ -615,4 +615,4 @@ def _pencil_eigvals(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) 
     Np = np.zeros_like(Mp)
     Np[:n, :n] = np.eye(n)
     with np.errstate(all="ignore"):
-        return _lapack.generalized_eigvals(Mp, Np)
+        return lapack.generalized_eigvals(Mp, Np)

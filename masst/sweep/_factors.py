@@ -20,6 +20,7 @@ import numba
 import numpy as np
 import scipy.linalg
 
+from ..core import lapack
 from . import _kernels
 
 EPS = np.finfo(float).eps
@@ -48,9 +49,7 @@ def balance(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     LAPACK dgebal with job 'S': the scale factors are powers of 2, so ``A_b``
     is exact.
     """
-    from ._lapack import balance as dgebal
-
-    Ab, scale, info = dgebal(A)   # the GIL released (masst.sweep._lapack)
+    Ab, scale, info = lapack.balance(A)   # the GIL released (masst.core.lapack)
     if info != 0:                                   # pragma: no cover - LAPACK argument error
         raise RuntimeError(f"dgebal failed with info={info}")
     return Ab, np.asarray(scale, dtype=float)
@@ -120,10 +119,8 @@ class Balanced:
 
 def real_schur(bal: Balanced) -> tuple[np.ndarray, np.ndarray]:
     """Real Schur form ``A_b = Z T Z^T`` (LAPACK dgees, the GIL released: the numbers of
-    ``scipy.linalg.schur``, see :mod:`masst.sweep._lapack`)."""
-    from ._lapack import real_schur as dgees
-
-    return dgees(bal.Ab)
+    ``scipy.linalg.schur``, see :mod:`masst.core.lapack`)."""
+    return lapack.real_schur(bal.Ab)
 
 
 def block_starts(T: np.ndarray) -> np.ndarray:

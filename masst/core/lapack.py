@@ -1,16 +1,19 @@
-"""SciPy's eigenvalue drivers of the stability tools, called with the GIL released.
+"""LAPACK's dense eigenvalue routines called with the GIL released.
 
-A population study runs its pilots on two threads. SciPy's wrappers of ``?geev``,
-``?ggev``, ``?gees``, ``?gehrd`` and ``?orghr`` hold the GIL for the whole LAPACK call, so
-the threads took turns on the open loop's eigenvalues, the QZ zeros, the Schur and
-Hessenberg forms of each pilot.
+SciPy's wrappers of ``?gees``, ``?gebal``, ``?geev``, ``?ggev``, ``?gehrd`` and ``?orghr``
+hold the GIL for the whole LAPACK call (they are not among the routines SciPy's f2py
+signatures mark ``threadsafe``, unlike ``?getrf``/``?getrs``). Two batch worker threads
+sweeping at once, or the two pilot threads of a population study, therefore took turns on
+their Schur forms, balancings, eigenvalues, QZ zeros and Hessenberg forms, most of their
+time.
+
 Here the same routines of the same library (the addresses ``scipy.linalg.cython_lapack``
-exports) are called through :mod:`ctypes`,
-which releases the GIL around a foreign call, with the arguments SciPy passes: a
-column-major copy of the matrices, the workspace size from the same query (``lwork``
-picks the blocking, so it must be SciPy's), the same job flags. The numbers are SciPy's
-bit for bit (tested). Where an address is missing, or LAPACK reports an error, SciPy's
-wrapper is called instead (and raises as it does).
+exports) are called through :mod:`ctypes`, which releases the GIL around a foreign call,
+with the arguments SciPy passes: a column-major copy of the matrices, the workspace size
+from the same query (``lwork`` picks the blocking, so it must be SciPy's), the same job
+flags. The numbers are SciPy's bit for bit (tested). Where an address is missing, or
+LAPACK reports an error, SciPy's wrapper is called instead (and raises as it does).
+Hand-written because no well-kept package offers GIL-free calls of these drivers.
 """
 
 from __future__ import annotations
@@ -21,8 +24,8 @@ import functools
 import numpy as np
 import scipy.linalg
 
-__all__ = ["eigvals", "generalized_eigvals", "ordered_schur", "real_schur", "solve_sylvester",
-           "hessenberg"]
+__all__ = ["balance", "eigvals", "generalized_eigvals", "ordered_schur", "real_schur",
+           "solve_sylvester", "hessenberg"]
 
 
 @functools.cache
@@ -52,6 +55,32 @@ def _int(v: int = 0) -> ctypes.c_int:
 
 def _ref(x):
     return ctypes.byref(x)
+
+
+def balance(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(A_b, scale, info)``: ``scipy.linalg.lapack.dgebal(A, scale=1, permute=0)``'s balanced
+    matrix, scale factors and status, GIL released.
+
+    Examples
+    --------
+    >>> Ab, scale, info = balance(np.array([[1.0, 1e6], [1e-6, 1.0]]))
+    >>> scale.tolist(), info            # powers of 2: A_b = S^-1 A S exactly
+    ([8192.0, 0.015625], 0)
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0] if A.ndim == 2 else -1
+    fn = _routine("dgebal", 8)
+    if fn is None or n < 1 or A.shape != (n, n):
+        Ab, _, _, scale, info = scipy.linalg.lapack.dgebal(A, scale=1, permute=0)
+        return Ab, scale, info
+    a = np.array(A, dtype=float, order="F")
+    scale = np.empty(n)
+    c_n, ilo, ihi, info = _int(n), _int(), _int(), _int()
+    job = ctypes.c_char(b"S")   # scale only, as scale=1, permute=0
+    # dgebal(job, n, a, lda, ilo, ihi, scale, info)
+    fn(_ref(job), _ref(c_n), a.ctypes.data, _ref(c_n), _ref(ilo), _ref(ihi),
+       scale.ctypes.data, _ref(info))
+    return a, scale, info.value
 
 
 @functools.cache

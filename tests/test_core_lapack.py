@@ -1,10 +1,10 @@
-"""The stability tools' eigenvalue drivers called without the GIL are SciPy's, bit for bit."""
+"""The LAPACK drivers called without the GIL (masst.core.lapack) are SciPy's, bit for bit."""
 
 import numpy as np
 import pytest
 import scipy.linalg
 
-from masst.stability import _lapack
+from masst.core import lapack as _lapack
 
 
 def _cases():
@@ -68,6 +68,9 @@ def test_without_the_lapack_addresses_scipys_wrappers_are_used(monkeypatch):
     T, Z, sdim = _lapack.ordered_schur(A, lambda re, im: re > 0)
     T0, Z0, sdim0 = scipy.linalg.schur(A, output="real", sort=lambda re, im: re > 0)
     assert _same(T, T0) and _same(Z, Z0) and sdim == sdim0
+    Ab, scale, info = _lapack.balance(A)
+    Ab0, _, _, scale0, info0 = scipy.linalg.lapack.dgebal(A, scale=1, permute=0)
+    assert _same(Ab, Ab0) and _same(scale, np.asarray(scale0)) and info == info0
 
 
 def test_inputs_are_left_alone():
@@ -76,6 +79,9 @@ def test_inputs_are_left_alone():
     _lapack.eigvals(A)
     _lapack.generalized_eigvals(A, np.eye(12))
     _lapack.ordered_schur(A, lambda re, im: re > 0)
+    _lapack.real_schur(A)
+    _lapack.balance(A)
+    _lapack.hessenberg(A)
     assert np.array_equal(A, before)
 
 
@@ -88,6 +94,7 @@ def test_schur_hessenberg_and_sylvester_are_scipys_bit_for_bit(A):
     T0, Z0 = scipy.linalg.schur(A, output="real")
     T, Z = _lapack.real_schur(A)
     assert _same_layout(T, T0) and _same_layout(Z, Z0)
+    assert _lapack._routine("dgees", 15) is not None   # the GIL-free path was taken
     H0, Q0 = scipy.linalg.hessenberg(A, calc_q=True)
     H, Q = _lapack.hessenberg(A)
     assert _same_layout(H, H0) and _same_layout(Q, Q0)
@@ -95,3 +102,19 @@ def test_schur_hessenberg_and_sylvester_are_scipys_bit_for_bit(A):
     b = np.diag(np.arange(1.0, 4.0)) * (1.0 + np.abs(A).max()) + 0.3   # spectra apart
     q = np.random.default_rng(n).standard_normal((n, 3))
     assert _same_layout(_lapack.solve_sylvester(A, b, q), scipy.linalg.solve_sylvester(A, b, q))
+
+
+@pytest.mark.parametrize("A", _cases(), ids=lambda A: f"n{A.shape[0]}")
+def test_balance_is_scipys_dgebal_bit_for_bit(A):
+    Ab0, _, _, scale0, info0 = scipy.linalg.lapack.dgebal(A, scale=1, permute=0)
+    Ab, scale, info = _lapack.balance(A)
+    assert _same(Ab, Ab0) and _same(scale, np.asarray(scale0))
+    assert info == info0 == 0 and _lapack._routine("dgebal", 8) is not None
+
+
+def test_real_schur_of_a_larger_matrix_is_scipys_bit_for_bit():
+    # past the blocking crossover of dgees' Hessenberg step (the sweep's 131-257 states)
+    A = np.random.default_rng(7).standard_normal((257, 257))
+    T0, Z0 = scipy.linalg.schur(A, output="real", check_finite=False)
+    T, Z = _lapack.real_schur(A)
+    assert _same_layout(T, T0) and _same_layout(Z, Z0)
