@@ -226,20 +226,28 @@ def ordered_schur(A: np.ndarray, select) -> tuple[np.ndarray, np.ndarray, int]:
             return 0
 
     callback = _SELECT(chosen)
+    a, vs, sdim, info = _gees(fn, A, lwork, ctypes.cast(callback, ctypes.c_void_p))
+    if failed:
+        raise failed[0]
+    if info != 0:   # SciPy raises the matching error
+        return scipy_schur()
+    return a, vs, sdim
+
+
+def _gees(fn, A: np.ndarray, lwork: int, select):
+    """One dgees call with Schur vectors on a column-major copy of the square ``A``:
+    ``(T, Z, sdim, info)``; ``select`` a LAPACK SELECT function pointer (sorted) or None."""
+    n = A.shape[0]
     a = np.array(A, dtype=float, order="F")
     vs = np.empty((n, n), dtype=float, order="F")
     wr, wi, work = np.empty(n), np.empty(n), np.empty(lwork)
     bwork = np.zeros(n, dtype=np.intc)
     c_n, sdim, lw, info = _int(n), _int(), _int(lwork), _int()
-    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"S")
-    fn(_ref(jobvs), _ref(sort), ctypes.cast(callback, ctypes.c_void_p), _ref(c_n),
-       a.ctypes.data, _ref(c_n), _ref(sdim), wr.ctypes.data, wi.ctypes.data,
-       vs.ctypes.data, _ref(c_n), work.ctypes.data, _ref(lw), bwork.ctypes.data, _ref(info))
-    if failed:
-        raise failed[0]
-    if info.value != 0:   # SciPy raises the matching error
-        return scipy_schur()
-    return a, vs, sdim.value
+    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"N" if select is None else b"S")
+    fn(_ref(jobvs), _ref(sort), select, _ref(c_n), a.ctypes.data, _ref(c_n), _ref(sdim),
+       wr.ctypes.data, wi.ctypes.data, vs.ctypes.data, _ref(c_n), work.ctypes.data,
+       _ref(lw), bwork.ctypes.data, _ref(info))
+    return a, vs, sdim.value, info.value
 
 
 def real_schur(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -257,16 +265,8 @@ def real_schur(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lwork = _gees_lwork(n) if fn is not None and n >= 1 else -1
     if lwork < 1 or A.shape != (n, n) or not np.isfinite(A).all():
         return scipy.linalg.schur(A, output="real")
-    a = np.array(A, dtype=float, order="F")
-    vs = np.empty((n, n), dtype=float, order="F")
-    wr, wi, work = np.empty(n), np.empty(n), np.empty(lwork)
-    bwork = np.zeros(n, dtype=np.intc)
-    c_n, sdim, lw, info = _int(n), _int(), _int(lwork), _int()
-    jobvs, sort = ctypes.c_char(b"V"), ctypes.c_char(b"N")
-    fn(_ref(jobvs), _ref(sort), None, _ref(c_n), a.ctypes.data, _ref(c_n), _ref(sdim),
-       wr.ctypes.data, wi.ctypes.data, vs.ctypes.data, _ref(c_n), work.ctypes.data,
-       _ref(lw), bwork.ctypes.data, _ref(info))
-    if info.value != 0:
+    a, vs, _, info = _gees(fn, A, lwork, None)
+    if info != 0:
         return scipy.linalg.schur(A, output="real")
     return a, vs
 
