@@ -159,11 +159,6 @@ def figure_job(ms: ModesSweep, unit: str):
                      f"Modal damping versus {ms.parameter}")
 
 
-def figure(ms: ModesSweep, unit: str) -> bytes:
-    """:func:`figure_job` drawn here (PNG)."""
-    return figure_job(ms, unit).png()
-
-
 def html(ms: ModesSweep, asm) -> str:
     """The section's text: the stable/unstable verdict (its figure: :func:`figure_jobs`)."""
     from ..report.html import escape

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Responses", "run", "lines", "write_csv", "write_h5", "html",
-           "responses_csv", "responses_h5", "responses_figure", "responses_figure_job"]
+           "responses_csv", "responses_h5", "responses_figure_job"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,12 +85,6 @@ def responses_figure_job(fr, outputs, inp, nb=None):
     return FigureJob(plots.response_figure, (fr.freq_hz, values, inp,
                                              f"{unit}/{fr.input_units[0]}", plots.nb_marker(nb)),
                      "Bode plot of the outputs: magnitude and phase")
-
-
-def responses_figure(fr, outputs, inp, nb=None) -> tuple[bytes, str]:
-    """:func:`responses_figure_job` drawn here: the PNG and its caption."""
-    job = responses_figure_job(fr, outputs, inp, nb)
-    return job.png(), job.alt
 
 
 def write_csv(result: Responses, folder) -> list[str]:

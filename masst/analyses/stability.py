@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from ..stability import PopulationStudy
 
 __all__ = ["LoopSpec", "LoopAssessment", "run_stability", "stability_of_model", "loop_blocks",
-           "stability_table", "prefetch", "figures", "loop_figures", "figure_jobs",
+           "stability_table", "prefetch", "loop_figures", "figure_jobs",
            "critical_figure_jobs", "loop_figure_jobs",
            "run", "lines", "write_csv", "write_h5", "html", "records"]
 
@@ -157,11 +157,6 @@ def critical_figure_jobs(rows) -> list:
                        [c.critical_gear_ratio for c in r.study.critical],
                        list(r.study.gear_ratios)),
                       f"Critical gear ratio per pilot ({r.name})") for r in rows]
-
-
-def figures(rows) -> list[tuple[bytes, str]]:
-    """Critical gear ratio per pilot, one bar chart per loop: ``(png, caption)``."""
-    return [(job.png(), job.alt) for job in critical_figure_jobs(rows)]
 
 
 def figure_jobs(rows, asm=None) -> list:
