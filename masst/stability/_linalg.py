@@ -392,7 +392,8 @@ def exact_evaluator(A, B, C, D, *, reduced=None) -> HessenbergEvaluator:
 
 def _balanced(A: np.ndarray, B: np.ndarray, C: np.ndarray):
     """``(S^-1 A S, S^-1 B, C S)`` with ``S`` the state part of the diagonal balancing of
-    the system matrix ``[[A, B], [C, 0]]`` (LAPACK dgebal, no permutation; powers of 2,
+    the system matrix ``[[A, B], [C, 0]]`` (LAPACK dgebal, no permutation:
+    :func:`masst.core.lapack.balance`; powers of 2,
     so exact: the same transfer function and eigenvalues). ``B`` and ``C`` take part so
     that the staircases' rank thresholds, relative to ``|B|`` and ``|C|`` as well as
     ``|A|``, are not set by an input or output column that balancing ``A`` alone blew
@@ -400,7 +401,7 @@ def _balanced(A: np.ndarray, B: np.ndarray, C: np.ndarray):
     n = A.shape[0]
     M = np.zeros((n + B.shape[1] + C.shape[0],) * 2)
     M[:n, :n], M[:n, n:n + B.shape[1]], M[n + B.shape[1]:, :n] = A, B, C
-    _, (scale, _) = scipy.linalg.matrix_balance(M, permute=False, separate=True)
+    _, scale, _ = lapack.balance(M)   # matrix_balance(permute=False)'s, GIL released
     scale = scale[:n]
     return A * scale[None, :] / scale[:, None], B / scale[:, None], C * scale[None, :]
 
